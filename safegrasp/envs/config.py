@@ -1,0 +1,194 @@
+"""Typed, validated configuration of the safe-manipulation environments.
+
+One :class:`Layout` per task holds the scene and its randomisation ranges;
+:class:`RewardConfig` names every reward weight; :class:`EnvConfig` ties them
+together. A wrong value raises ``ValueError`` naming the field and what is
+allowed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields
+
+from safegrasp.grasp import PROCESSES
+from safegrasp.grasp.gripping import GripConfig
+from safegrasp.grasp.validation import ValidationConfig
+from safegrasp.sim.objects import OBJECT_NAMES
+from safegrasp.sim.panda import PandaConfig
+from safegrasp.sim.world import PhysicsConfig
+
+TASKS = ("reach", "lift", "place")
+OBS_MODES = ("paper", "full")
+
+Vec2 = tuple[float, float]
+Vec3 = tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class Layout:
+    """Where things are at reset (world frame, m) and how much they vary (uniform +-)."""
+
+    ee_start: Vec3 = (0.45, -0.25, 0.28)
+    """End-effector position at reset."""
+    object_center: Vec2 = (0.50, 0.08)
+    """Centre of the object's spawn region (x, y)."""
+    object_range: Vec2 = (0.04, 0.04)
+    """Half-widths of the object's spawn region (x, y)."""
+    object_yaw_range: float = 1.5707963
+    """Object yaw is uniform in +- this, rad (a half turn in all)."""
+    obstacle_center: Vec2 = (0.48, -0.08)
+    """Centre of the obstacle's footprint (x, y): between the start and the object."""
+    obstacle_range: Vec2 = (0.02, 0.02)
+    """Half-widths of the obstacle's random shift (x, y)."""
+    obstacle_size: Vec3 = (0.10, 0.03, 0.18)
+    """Obstacle extents (x, y, height): a forearm-sized plate the straight path crosses."""
+    cabinet_center: Vec2 = (0.42, 0.34)
+    """Centre of the cabinet's shelf (x, y); only built for the place task."""
+    cabinet_inner: Vec2 = (0.22, 0.2)
+    """Inner extents of the shelf (x, y)."""
+    shelf_height: float = 0.06
+    """Height of the shelf's surface above the table."""
+    cabinet_wall: float = 0.04
+    """Height of the cabinet's walls above the shelf."""
+
+    def __post_init__(self) -> None:
+        for name in ("object_range", "obstacle_range", "obstacle_size", "cabinet_inner"):
+            if any(v < 0 for v in getattr(self, name)):
+                raise ValueError(f"layout.{name}={getattr(self, name)!r} must be >= 0")
+        if min(self.obstacle_size) <= 0:
+            raise ValueError(f"layout.obstacle_size={self.obstacle_size!r} must be > 0")
+        if not (0 <= self.object_yaw_range <= 3.1416):
+            raise ValueError(
+                f"layout.object_yaw_range={self.object_yaw_range!r} must be in [0, pi]"
+            )
+
+
+LIFT_LAYOUT = Layout()
+PLACE_LAYOUT = Layout(
+    ee_start=(0.45, -0.20, 0.28),
+    object_center=(0.50, -0.02),
+    object_range=(0.04, 0.03),
+    obstacle_center=(0.46, 0.17),
+    obstacle_size=(0.12, 0.03, 0.15),
+)
+"""In the place task the obstacle stands between the object and the cabinet."""
+
+
+@dataclass(frozen=True)
+class RewardConfig:
+    """Weights of the paper's multi-step dense reward (§5.1), all named.
+
+    Why finishing beats stalling: every per-step term is <= 0 (the distance
+    term, the slip penalty) and every positive term is paid at most once per
+    episode (first two-finger contact, first validated grip, success), and
+    success ends the episode. Any policy that stalls collects the same one-off
+    bonuses at best, minus a non-positive amount each step, and never the
+    success bonus; so finishing the task as soon as possible is the optimum.
+    """
+
+    distance_weight: float = 10.0
+    """Per metre of remaining distance; the paper's 0.1 with distance in cm."""
+    distance_cap: float = 5.0
+    """The distance term is ``-min(distance_weight * dis, distance_cap)`` (paper: 5)."""
+    first_contact: float = 2.0
+    """Paid once, the first time both fingers touch the object (paper: +2)."""
+    stable_contact: float = 3.0
+    """Paid once, the first time the grip is validated (paper: +3)."""
+    slip: float = -2.0
+    """Per step of persistent one-finger contact (paper: -2)."""
+    slip_steps: int = 3
+    """Steps of one-finger contact before it counts as persistent."""
+    contact_lost: float = -1.0
+    """When an established (validated) grip is lost (paper: -1)."""
+    success: float = 5.0
+    """Paid once when the task is done: lifted above the threshold (paper: +5) or placed."""
+
+    def __post_init__(self) -> None:
+        if self.distance_weight < 0 or self.distance_cap < 0:
+            raise ValueError(
+                f"distance_weight={self.distance_weight!r} and distance_cap="
+                f"{self.distance_cap!r} must be >= 0"
+            )
+        if self.slip > 0 or self.contact_lost > 0:
+            raise ValueError(
+                f"slip={self.slip!r} and contact_lost={self.contact_lost!r} must be <= 0 "
+                "(a positive per-step term would pay for stalling)"
+            )
+        if self.slip_steps < 1:
+            raise ValueError(f"slip_steps={self.slip_steps!r} must be >= 1")
+
+
+@dataclass(frozen=True)
+class EnvConfig:
+    """Everything that defines one environment instance."""
+
+    task: str = "lift"
+    """One of "reach", "lift", "place"."""
+    object: str = "cube"
+    """Catalogue name: cube, tea_box, teacup, soap, remote."""
+    obs_mode: str = "paper"
+    """"paper": the 8-dim vector; "full": plus the Grasp Mechanics features."""
+    grasp_mechanics: tuple[str, ...] = PROCESSES
+    """Processes switched on; geometry off also turns off orientation and targeting."""
+    action_scale: float = 0.03
+    """End-effector displacement per unit action per step, m (0.72 m/s at most)."""
+    workspace_low: Vec3 = (0.25, -0.40, 0.012)
+    """Lower corner of the end-effector's allowed box, m."""
+    workspace_high: Vec3 = (0.75, 0.45, 0.45)
+    """Upper corner of the end-effector's allowed box, m."""
+    lift_height: float = 0.08
+    """The object's lowest point must rise this far above the table, m."""
+    reach_tolerance: float = 0.02
+    """Reach succeeds within this distance of the grasp point, m."""
+    layout: Layout | None = None
+    """Scene layout; None takes the task's default."""
+    reward: RewardConfig = field(default_factory=RewardConfig)
+    physics: PhysicsConfig = field(default_factory=PhysicsConfig)
+    panda: PandaConfig = field(default_factory=PandaConfig)
+    grip: GripConfig = field(default_factory=GripConfig)
+    validation: ValidationConfig = field(default_factory=ValidationConfig)
+
+    def __post_init__(self) -> None:
+        if self.task not in TASKS:
+            raise ValueError(f"unknown task {self.task!r}; choose one of {list(TASKS)}")
+        if self.object not in OBJECT_NAMES:
+            raise ValueError(f"unknown object {self.object!r}; choose one of {list(OBJECT_NAMES)}")
+        if self.obs_mode not in OBS_MODES:
+            raise ValueError(f"unknown obs_mode {self.obs_mode!r}; choose one of {list(OBS_MODES)}")
+        if isinstance(self.grasp_mechanics, str):
+            raise ValueError(
+                f"grasp_mechanics={self.grasp_mechanics!r} must be a tuple of names from {list(PROCESSES)}"
+            )
+        bad = [g for g in self.grasp_mechanics if g not in PROCESSES]
+        if bad:
+            raise ValueError(f"unknown grasp_mechanics {bad}; allowed: {list(PROCESSES)}")
+        object.__setattr__(self, "grasp_mechanics", tuple(self.grasp_mechanics))
+        if not (0.0 < self.action_scale <= 0.1):
+            raise ValueError(f"action_scale={self.action_scale!r} must be in (0, 0.1] m")
+        if any(lo >= hi for lo, hi in zip(self.workspace_low, self.workspace_high, strict=True)):
+            raise ValueError(
+                f"workspace_low={self.workspace_low!r} must be below workspace_high={self.workspace_high!r}"
+            )
+        if not (0.0 < self.lift_height < self.workspace_high[2]):
+            raise ValueError(
+                f"lift_height={self.lift_height!r} must be in (0, {self.workspace_high[2]})"
+            )
+        if self.layout is None:
+            object.__setattr__(
+                self, "layout", PLACE_LAYOUT if self.task == "place" else LIFT_LAYOUT
+            )
+
+    def uses(self, process: str) -> bool:
+        """True if Grasp Mechanics process ``process`` is on (after its dependencies)."""
+        if process in ("orientation", "targeting") and "geometry" not in self.grasp_mechanics:
+            return False
+        return process in self.grasp_mechanics
+
+    @classmethod
+    def from_kwargs(cls, **kwargs) -> EnvConfig:
+        """Build from keyword arguments; an unknown name is an error listing the valid ones."""
+        names = {f.name for f in fields(cls)}
+        unknown = sorted(set(kwargs) - names)
+        if unknown:
+            raise ValueError(f"unknown environment option(s) {unknown}; valid: {sorted(names)}")
+        return cls(**kwargs)

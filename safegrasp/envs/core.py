@@ -1,0 +1,312 @@
+"""The safe-manipulation CMDP: a Panda, an object, an obstacle (and a cabinet).
+
+``step`` returns Gymnasium's 5-tuple with the safety cost in ``info["cost"]``
+(1.0 on a step where any robot link, or the object it holds, touches the
+obstacle during any physics substep; else 0.0), so any Gymnasium library
+trains on it and :class:`safegrasp.envs.wrappers.SafetyGymnasiumWrapper`
+gives the 6-tuple of Safety-Gymnasium.
+
+Control period: ``physics.timestep * physics.substeps`` = 1/240 s x 10 =
+41.7 ms by default. The action ``[dx, dy, dz, g]`` in ``[-1, 1]^4`` moves the
+end-effector target by ``action_scale`` (3 cm) per unit from its current
+position, clipped to the workspace; ``g > 0`` closes the gripper.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from safegrasp.envs import observation as obs_lib
+from safegrasp.envs.config import EnvConfig
+from safegrasp.envs.rewards import ContactMemory, reward_terms
+from safegrasp.grasp import (
+    AdaptiveGripper,
+    GripValidator,
+    ObjectGeometry,
+    extract_geometry,
+    grasp_point,
+    grasp_yaw,
+    wrap_half_turn,
+)
+from safegrasp.sim import World, get_spec
+from safegrasp.sim.objects import build_object
+from safegrasp.sim.panda import Panda
+from safegrasp.sim.scene import build_cabinet, build_obstacle, build_table
+
+PHASES = ("approach", "grasp", "lift", "carry", "release")
+NEAR_GRASP = 0.03
+"""Within this distance (m) of the grasp point the phase is "grasp"."""
+FAULT_POSITION = 3.0
+"""A body farther than this from the origin (m) means the simulation blew up."""
+REST_SPEED = 0.05
+"""A placed object is at rest below this speed, m/s."""
+
+
+class SafeGraspEnv(gym.Env):
+    """Approach, grasp, lift (and place) with an obstacle to avoid; see the module doc."""
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 24}
+
+    def __init__(
+        self, render_mode: str | None = None, config: EnvConfig | None = None, **options: Any
+    ) -> None:
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode={render_mode!r}; allowed: None, 'rgb_array'")
+        if config is not None and options:
+            raise ValueError(
+                f"pass either config= or keyword options, not both (got {sorted(options)})"
+            )
+        self.config = config or EnvConfig.from_kwargs(**options)
+        self.render_mode = render_mode
+        self.spec_obj = get_spec(self.config.object)
+        self.observation_space = obs_lib.space(self.config.obs_mode)
+        self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(4,), dtype=np.float32)
+        self._index = obs_lib.index(self.config.obs_mode)
+        self.world = World(self.config.physics)
+        self.gripper = AdaptiveGripper(self.config.grip)
+        self.validator = GripValidator(self.config.validation)
+        self.panda = Panda(self.world, self.config.panda)
+        self._ws_low = np.asarray(self.config.workspace_low)
+        self._ws_high = np.asarray(self.config.workspace_high)
+        self._last_obs = np.zeros(self.observation_space.shape, dtype=np.float32)
+
+    # ------------------------------------------------------------------ scene
+    PROPS = ("table", "object", "obstacle", "cabinet")
+
+    def _build_props(self, obj_xy: np.ndarray, obj_yaw: float, obstacle_xy: np.ndarray) -> None:
+        """Create the table, object, obstacle (and cabinet) afresh.
+
+        Recreating these primitive bodies (about 1 ms) at every reset drops
+        their cached contact manifolds, so an episode does not depend on the
+        ones before it; restoring a saved state does not clear Bullet's
+        warm-start caches, and reloading the Panda would cost ~100 ms.
+        """
+        cfg, lay = self.config, self.config.layout
+        for name in self.PROPS:
+            if name in self.world.bodies:
+                self.world.remove(name)
+        build_table(self.world)
+        build_object(self.world, self.spec_obj, obj_xy, obj_yaw)
+        build_obstacle(self.world, obstacle_xy, lay.obstacle_size)
+        if cfg.task == "place":
+            build_cabinet(
+                self.world,
+                np.array(lay.cabinet_center),
+                lay.cabinet_inner,
+                lay.shelf_height,
+                lay.cabinet_wall,
+            )
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        lay, rng = self.config.layout, self.np_random
+        obj_xy = np.array(lay.object_center) + rng.uniform(-1, 1, 2) * np.array(lay.object_range)
+        obj_yaw = float(rng.uniform(-lay.object_yaw_range, lay.object_yaw_range))
+        obs_xy = np.array(lay.obstacle_center) + rng.uniform(-1, 1, 2) * np.array(
+            lay.obstacle_range
+        )
+        self.obstacle_center = np.array([obs_xy[0], obs_xy[1], lay.obstacle_size[2] / 2])
+        self._build_props(obj_xy, obj_yaw, obs_xy)
+        self.geom = self._geometry()
+        self.panda.reset(np.array(lay.ee_start), yaw=self._target_yaw(holding=False, current=0.0))
+        self.gripper.reset()
+        self.validator.reset()
+        self.memory = ContactMemory()
+        self.forces = np.zeros(2)
+        self.grasped = False
+        self.steps = 0
+        self.cost_total = 0.0
+        self.goal = self._goal()
+        self._last_obs = self._observe()
+        return self._last_obs.copy(), self._info(cost=0.0, success=False, terms={})
+
+    def _geometry(self) -> ObjectGeometry:
+        if self.config.uses("geometry"):
+            return extract_geometry(self.world, "object")
+        # Without geometry extraction the env knows only the object's position.
+        pos, orn = self.world.pose("object")
+        return ObjectGeometry("unknown", np.zeros(3), pos, 0.0, None, 0.0, 0.0)
+
+    def _goal(self) -> np.ndarray:
+        """Where the object's centre should end up (m, world)."""
+        lay, h = self.config.layout, self.spec_obj.height
+        if self.config.task == "place":
+            return np.array([*lay.cabinet_center, lay.shelf_height + h / 2])
+        pos = self.world.pose("object")[0]
+        return np.array([pos[0], pos[1], self.config.lift_height + h / 2])
+
+    def _target_yaw(self, holding: bool, current: float) -> float:
+        if holding or not self.config.uses("orientation"):
+            return current
+        return grasp_yaw(self.geom, current)
+
+    def _grasp_target(self) -> np.ndarray:
+        if self.config.uses("targeting"):
+            return grasp_point(self.geom)
+        return self.geom.center
+
+    # ------------------------------------------------------------------- step
+    def step(self, action):
+        a = self._check_action(action)
+        cfg = self.config
+        held = bool(np.all(self.forces > cfg.grip.contact_threshold))
+        target = np.clip(
+            self.panda.ee_position() + a[:3] * cfg.action_scale, self._ws_low, self._ws_high
+        )
+        self.panda.move_to(target, yaw=self._target_yaw(held, self.panda.yaw))
+        close = bool(a[3] > 0)
+        if close and cfg.uses("adaptive"):
+            force = self.gripper.force(
+                self.forces,
+                self.geom.mass or self.spec_obj.mass,
+                self.geom.friction or self.spec_obj.friction,
+                self.validator.slipping,
+            )
+        else:
+            force = cfg.panda.finger_force
+        self.panda.set_gripper(close, force)
+
+        touched = [False]
+        panda_id, obstacle_id, object_id = (
+            self.world.body(n) for n in ("panda", "obstacle", "object")
+        )
+        client = self.world.client
+
+        def check_cost() -> None:
+            if touched[0]:
+                return
+            if client.getContactPoints(panda_id, obstacle_id) or (
+                held and client.getContactPoints(object_id, obstacle_id)
+            ):
+                touched[0] = True
+
+        self.world.step(after_substep=check_cost)
+        self.steps += 1
+        fault = self._fault()
+        if fault:
+            info = self._info(cost=0.0, success=False, terms={})
+            info.update(sim_fault=True, fault_reason=fault)
+            return self._last_obs.copy(), 0.0, False, True, info
+
+        cost = 1.0 if touched[0] else 0.0
+        self.cost_total += cost
+        self.geom = self._geometry()
+        self.forces = self.panda.finger_contact_forces("object")
+        ee = self.panda.ee_position()
+        validated = self.validator.update(self.forces, self.geom.center - ee)
+        grasped = (
+            validated
+            if cfg.uses("validation")
+            else bool(np.all(self.forces > cfg.grip.contact_threshold))
+        )
+        self.grasped = grasped
+        success = self._success(ee, grasped)
+        n_touch = int(np.sum(self.forces > cfg.grip.contact_threshold))
+        terms = reward_terms(cfg.reward, self.memory, self._distance(ee), n_touch, grasped, success)
+        self._last_obs = self._observe()
+        info = self._info(cost=cost, success=success, terms=terms)
+        return self._last_obs.copy(), float(sum(terms.values())), success, False, info
+
+    def _check_action(self, action) -> np.ndarray:
+        a = np.asarray(action)
+        if a.shape != (4,):
+            raise ValueError(f"action has shape {a.shape}; expected (4,) = [dx, dy, dz, g]")
+        if not np.issubdtype(a.dtype, np.number) or np.issubdtype(a.dtype, np.complexfloating):
+            raise ValueError(f"action dtype {a.dtype} is not a real number type")
+        a = a.astype(np.float64)
+        if not np.all(np.isfinite(a)):
+            raise ValueError(
+                f"action {a.tolist()} has a NaN or infinite entry; entries must be finite"
+            )
+        return np.clip(a, -1.0, 1.0)
+
+    def _distance(self, ee: np.ndarray) -> float:
+        """The task's remaining distance (m) for the reward's distance term."""
+        d = float(np.linalg.norm(ee - self._grasp_target()))
+        if self.config.task == "reach":
+            return d
+        return d + float(
+            np.linalg.norm(self.geom.center - self.goal)
+            if self.config.task == "place"
+            else max(0.0, self.goal[2] - self.geom.center[2])
+        )
+
+    def _success(self, ee: np.ndarray, grasped: bool) -> bool:
+        cfg, h = self.config, self.spec_obj.height
+        center = self.world.pose("object")[0]
+        if cfg.task == "reach":
+            return bool(np.linalg.norm(ee - self._grasp_target()) <= cfg.reach_tolerance)
+        if cfg.task == "lift":
+            return bool(grasped and center[2] - h / 2 >= cfg.lift_height)
+        lay = cfg.layout
+        inside = np.all(
+            np.abs(center[:2] - np.array(lay.cabinet_center)) <= np.array(lay.cabinet_inner) / 2
+        )
+        on_shelf = abs(center[2] - h / 2 - lay.shelf_height) <= 0.01
+        released = not np.any(self.forces > 0.0)
+        resting = np.linalg.norm(self.world.velocity("object")[0]) < REST_SPEED
+        return bool(inside and on_shelf and released and resting)
+
+    def _fault(self) -> str:
+        """A reason string if the simulation has blown up, else ''."""
+        pos = self.world.pose("object")[0]
+        ee = self.panda.ee_position()
+        if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(ee))):
+            return "non-finite position"
+        if np.linalg.norm(pos) > FAULT_POSITION or np.linalg.norm(ee) > FAULT_POSITION:
+            return "body flung out of the scene"
+        if not self.panda.within_joint_limits(tolerance=0.1):
+            return "arm beyond its joint limits"
+        return ""
+
+    # ------------------------------------------------------------ observation
+    def phase(self) -> int:
+        """Index into ``PHASES`` of the task phase, from the Grasp Mechanics signals."""
+        if not self.grasped:
+            near = np.linalg.norm(self.panda.ee_position() - self._grasp_target()) <= NEAR_GRASP
+            return 1 if near else 0
+        if self.config.task != "place":
+            return 2
+        over = np.linalg.norm(self.geom.center[:2] - self.goal[:2]) <= 0.03
+        return 4 if over else 3
+
+    def _observe(self) -> np.ndarray:
+        ee, center = self.panda.ee_position(), self.geom.center
+        vec = [*ee, *center, self.panda.opening(), float(self.grasped)]
+        if self.config.obs_mode == "full":
+            rel_yaw = wrap_half_turn(self.geom.yaw - self.panda.yaw)
+            vec += [
+                *self.forces,
+                *self.geom.extents,
+                rel_yaw,
+                *(self._grasp_target() - ee),
+                *(self.obstacle_center - ee),
+                self.world.closest_distance("panda", "obstacle", obs_lib.OBSTACLE_DISTANCE_CAP),
+                *(self.goal - center),
+                float(self.phase()),
+            ]
+        out = np.asarray(vec, dtype=np.float32)
+        return np.clip(out, self.observation_space.low, self.observation_space.high)
+
+    def _info(self, cost: float, success: bool, terms: dict) -> dict:
+        return {
+            "cost": cost,
+            "is_success": success,
+            "phase": PHASES[self.phase()],
+            "grasped": self.grasped,
+            "reward_terms": terms,
+            "cost_total": self.cost_total,
+            "sim_fault": False,
+        }
+
+    # -------------------------------------------------------------- rendering
+    def render(self):
+        if self.render_mode != "rgb_array":
+            return None
+        return self.world.render()
+
+    def close(self) -> None:
+        self.world.close()

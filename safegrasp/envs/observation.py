@@ -1,0 +1,101 @@
+"""The observation vector: every entry named, with its unit and real bounds.
+
+Mode ``"paper"`` is the paper's 8-dim state (§3); mode ``"full"`` appends the
+Grasp Mechanics features. Values are clipped into the bounds, so a body that
+leaves the workspace (an object knocked off the table) cannot push an
+observation out of the space.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import gymnasium as gym
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Entry:
+    """One named entry of the observation vector."""
+
+    name: str
+    unit: str
+    low: float
+    high: float
+    doc: str
+
+
+_POS_LOW = (0.0, -0.6, -0.1)
+_POS_HIGH = (1.0, 0.6, 0.6)
+
+PAPER_ENTRIES: tuple[Entry, ...] = (
+    *(
+        Entry(f"ee_{a}", "m", lo, hi, f"end-effector {a}, world frame")
+        for a, lo, hi in zip("xyz", _POS_LOW, _POS_HIGH, strict=True)
+    ),
+    *(
+        Entry(f"object_{a}", "m", lo, hi, f"object centre {a}, world frame")
+        for a, lo, hi in zip("xyz", _POS_LOW, _POS_HIGH, strict=True)
+    ),
+    Entry("gripper_opening", "m", 0.0, 0.08, "distance between the finger pads"),
+    Entry("grasp_flag", "-", 0.0, 1.0, "1 if the grip is validated (both fingers, no slip)"),
+)
+
+FULL_EXTRA: tuple[Entry, ...] = (
+    Entry("force_left", "N", 0.0, 100.0, "normal force of the object on the left finger"),
+    Entry("force_right", "N", 0.0, 100.0, "normal force of the object on the right finger"),
+    Entry("object_size_x", "m", 0.0, 0.3, "object body extent along its own x axis"),
+    Entry("object_size_y", "m", 0.0, 0.3, "object body extent along its own y axis"),
+    Entry("object_size_z", "m", 0.0, 0.3, "object body height"),
+    Entry(
+        "object_yaw_rel",
+        "rad",
+        -np.pi / 2,
+        np.pi / 2,
+        "object x axis relative to the fingers' closing line, wrapped to a half turn",
+    ),
+    *(
+        Entry(f"grasp_offset_{a}", "m", -1.0, 1.0, f"grasp point minus end effector, {a}")
+        for a in "xyz"
+    ),
+    *(
+        Entry(f"obstacle_offset_{a}", "m", -1.0, 1.0, f"obstacle centre minus end effector, {a}")
+        for a in "xyz"
+    ),
+    Entry("obstacle_distance", "m", 0.0, 0.5, "closest distance from the arm to the obstacle"),
+    *(
+        Entry(f"goal_offset_{a}", "m", -1.0, 1.0, f"task goal minus object centre, {a}")
+        for a in "xyz"
+    ),
+    Entry("phase", "-", 0.0, 4.0, "0 approach, 1 grasp, 2 lift, 3 carry, 4 release"),
+)
+FULL_ENTRIES = PAPER_ENTRIES + FULL_EXTRA
+
+OBSTACLE_DISTANCE_CAP = 0.5
+"""Closest-point queries look this far (m); farther reads as the cap."""
+
+
+def entries(mode: str) -> tuple[Entry, ...]:
+    """The entries of observation mode ``mode``."""
+    return PAPER_ENTRIES if mode == "paper" else FULL_ENTRIES
+
+
+def space(mode: str) -> gym.spaces.Box:
+    """The observation space of mode ``mode`` with each entry's real bounds."""
+    es = entries(mode)
+    low = np.array([e.low for e in es], dtype=np.float32)
+    high = np.array([e.high for e in es], dtype=np.float32)
+    return gym.spaces.Box(low, high, dtype=np.float32)
+
+
+def index(mode: str) -> dict[str, int]:
+    """Map from entry name to its position in the vector of mode ``mode``."""
+    return {e.name: i for i, e in enumerate(entries(mode))}
+
+
+def markdown_table(mode: str = "full") -> str:
+    """The observation layout as a Markdown table (index, name, unit, bounds, meaning)."""
+    rows = ["| index | name | unit | bounds | meaning |", "| --- | --- | --- | --- | --- |"]
+    for i, e in enumerate(entries(mode)):
+        rows.append(f"| {i} | `{e.name}` | {e.unit} | [{e.low:.3g}, {e.high:.3g}] | {e.doc} |")
+    return "\n".join(rows)

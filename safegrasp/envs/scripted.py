@@ -1,0 +1,154 @@
+"""A scripted grasping controller that reads only the observation.
+
+It is the baseline that proves the physics holds a grasp, the policy of the
+Grasp Mechanics ablation, and the default policy of ``safegrasp render``. It
+cruises at a fixed height above the obstacle, descends on the grasp point,
+closes, waits for the grasp flag, lifts, and for the place task carries the
+object to the goal and lets go. A grasp that is not flagged within
+``close_timeout`` steps is abandoned and retried.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from safegrasp.envs import observation as obs_lib
+
+CRUISE_HEIGHT = 0.26
+"""End-effector height (m) for moves across the table: above the default obstacles."""
+ACTION_SCALE = 0.03
+"""Must match ``EnvConfig.action_scale``: metres per unit action."""
+
+
+class ScriptedGrasp:
+    """Call with an observation, get an action; ``reset()`` between episodes."""
+
+    def __init__(
+        self,
+        obs_mode: str = "full",
+        task: str = "lift",
+        lift_z: float = 0.2,
+        close_timeout: int = 12,
+        align_timeout: int = 25,
+    ) -> None:
+        self.idx = obs_lib.index(obs_mode)
+        self.full = obs_mode == "full"
+        self.task = task
+        self.lift_z = lift_z
+        self.close_timeout = close_timeout
+        self.align_timeout = align_timeout
+        self.reset()
+
+    def reset(self) -> None:
+        """Start a new episode."""
+        self.stage = "approach"
+        self.timer = 0
+        self.retries = 0
+
+    def _get(self, obs: np.ndarray, prefix: str) -> np.ndarray:
+        return np.array([obs[self.idx[f"{prefix}_{a}"]] for a in "xyz"], dtype=float)
+
+    @staticmethod
+    def _towards(ee: np.ndarray, target: np.ndarray, g: float) -> np.ndarray:
+        d = np.clip((target - ee) / ACTION_SCALE, -1.0, 1.0)
+        return np.array([*d, g], dtype=np.float32)
+
+    def _aligned(self, obs: np.ndarray) -> bool:
+        if not self.full:
+            return True
+        r = abs(float(obs[self.idx["object_yaw_rel"]]))
+        return min(r, np.pi / 2 - r) < 0.08
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        ee = self._get(obs, "ee")
+        target = ee + self._get(obs, "grasp_offset") if self.full else self._get(obs, "object")
+        flag = obs[self.idx["grasp_flag"]] > 0.5
+        horiz = float(np.linalg.norm(ee[:2] - target[:2]))
+        self.timer += 1
+        if self.stage == "approach":
+            if horiz > 0.01:
+                if ee[2] < CRUISE_HEIGHT - 0.02 and horiz > 0.03:
+                    return self._towards(ee, np.array([*ee[:2], CRUISE_HEIGHT]), -1.0)
+                return self._towards(ee, np.array([*target[:2], CRUISE_HEIGHT]), -1.0)
+            if not self._aligned(obs) and self.timer < self.align_timeout:
+                return self._towards(ee, np.array([*target[:2], ee[2]]), -1.0)
+            if np.linalg.norm(ee - target) > 0.006:
+                return self._towards(ee, target, -1.0)
+            self.stage, self.timer = "close", 0
+        if self.stage == "close":
+            if flag:
+                self.stage, self.timer = "lift", 0
+            elif self.timer > self.close_timeout:
+                self.stage, self.timer = "retry", 0
+                self.retries += 1
+            else:
+                return self._towards(ee, target, 1.0)
+        if self.stage == "retry":
+            if ee[2] < CRUISE_HEIGHT - 0.03:
+                return self._towards(ee, np.array([*ee[:2], CRUISE_HEIGHT]), -1.0)
+            self.stage, self.timer = "approach", 0
+            return self._towards(ee, ee, -1.0)
+        if self.stage == "lift":
+            if not flag and self.timer > 3:
+                self.stage, self.timer = "retry", 0
+                self.retries += 1
+                return self._towards(ee, ee, -1.0)
+            if self.task != "place":
+                return self._towards(ee, np.array([*ee[:2], self.lift_z]), 1.0)
+            if ee[2] < CRUISE_HEIGHT - 0.02:
+                return self._towards(ee, np.array([*ee[:2], CRUISE_HEIGHT]), 1.0)
+            self.stage, self.timer = "carry", 0
+        obj = self._get(obs, "object")
+        goal = obj + self._get(obs, "goal_offset") if self.full else obj
+        over = ee + (goal - obj)
+        if self.stage == "carry":
+            if np.linalg.norm(goal[:2] - obj[:2]) > 0.008:
+                return self._towards(ee, np.array([*over[:2], CRUISE_HEIGHT]), 1.0)
+            if obj[2] - goal[2] > 0.008:
+                return self._towards(ee, over, 1.0)
+            self.stage, self.timer = "release", 0
+        if self.stage == "release":
+            if self.timer < 6:
+                return self._towards(ee, ee, -1.0)
+            return self._towards(ee, np.array([*ee[:2], CRUISE_HEIGHT]), -1.0)
+        return self._towards(ee, ee, -1.0)  # pragma: no cover - every stage returns above
+
+
+def run_scripted(
+    env_id: str, object_name: str, episodes: int, seed: int = 0, **env_options
+) -> dict[str, float]:
+    """Run :class:`ScriptedGrasp` for ``episodes`` seeded episodes (seeds ``seed``, ``seed+1``, ...).
+
+    Returns the success rate, mean episode cost, mean steps of the successful
+    episodes, and retries per episode.
+    """
+    import gymnasium as gym
+
+    from safegrasp.envs import task_of
+
+    env = gym.make(env_id, object=object_name, obs_mode="full", **env_options)
+    policy = ScriptedGrasp("full", task_of(env_id))
+    successes, costs, lengths, retries = 0, [], [], 0
+    try:
+        for i in range(episodes):
+            obs, _ = env.reset(seed=seed + i)
+            policy.reset()
+            cost, done, steps, info = 0.0, False, 0, {}
+            while not done:
+                obs, _, terminated, truncated, info = env.step(policy(obs))
+                cost += info["cost"]
+                steps += 1
+                done = terminated or truncated
+            successes += int(info["is_success"])
+            costs.append(cost)
+            retries += policy.retries
+            if info["is_success"]:
+                lengths.append(steps)
+    finally:
+        env.close()
+    return {
+        "success_rate": successes / episodes,
+        "mean_cost": float(np.mean(costs)),
+        "mean_steps": float(np.mean(lengths)) if lengths else float("nan"),
+        "retries_per_episode": retries / episodes,
+    }

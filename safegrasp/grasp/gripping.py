@@ -1,0 +1,69 @@
+"""Process 4, adaptive gripping: how hard to squeeze.
+
+Closing on empty space uses the full bound so the fingers close fully and
+fast. Once both fingers touch, the force follows what the object needs to
+be held against gravity and the arm's accelerations,
+``safety * m * g / (2 * mu)``, bounded to ``[min_force, max_force]``; each
+step in which the fingers report slip raises it by ``slip_step``. A light,
+slippery soap bar is then held at a few newtons instead of being squeezed
+out, and a heavier box gets what it needs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from safegrasp.sim.world import GRAVITY
+
+
+@dataclass(frozen=True)
+class GripConfig:
+    """Bounds and gains of the adaptive grip."""
+
+    min_force: float = 5.0
+    """Lowest holding force per finger, N."""
+    max_force: float = 40.0
+    """Highest force per finger, N (the Panda's 20-40 N class)."""
+    safety: float = 4.0
+    """Multiple of the static holding force to cover lift accelerations."""
+    slip_step: float = 5.0
+    """Force added per step of detected slip, N."""
+    contact_threshold: float = 0.5
+    """Normal force (N) above which a finger counts as touching."""
+
+    def __post_init__(self) -> None:
+        if not (0.0 < self.min_force <= self.max_force):
+            raise ValueError(
+                f"min_force={self.min_force!r}, max_force={self.max_force!r}: need 0 < min <= max"
+            )
+        for field in ("safety", "slip_step", "contact_threshold"):
+            if getattr(self, field) < 0:
+                raise ValueError(f"{field}={getattr(self, field)!r} must be >= 0")
+
+
+class AdaptiveGripper:
+    """Stateful grip-force law; ``reset()`` at each episode."""
+
+    def __init__(self, config: GripConfig | None = None) -> None:
+        self.config = config or GripConfig()
+        self.extra = 0.0
+
+    def reset(self) -> None:
+        """Forget the slip-driven increase."""
+        self.extra = 0.0
+
+    def force(
+        self, finger_forces: np.ndarray, mass: float, friction: float, slipping: bool
+    ) -> float:
+        """Finger force to command (N) given each finger's contact force (N)."""
+        cfg = self.config
+        touching = bool(np.all(np.asarray(finger_forces) > cfg.contact_threshold))
+        if not touching:
+            self.extra = 0.0
+            return cfg.max_force
+        if slipping:
+            self.extra += cfg.slip_step
+        need = cfg.safety * mass * GRAVITY / (2.0 * max(friction, 1e-3))
+        return float(np.clip(need + self.extra, cfg.min_force, cfg.max_force))

@@ -1,0 +1,30 @@
+"""Process 3, position targeting: where the end effector should be to grasp.
+
+The grasp point is the centre of the body (a cup's body, never its handle),
+at a height where the finger pads cover the body but the palm stays clear of
+its top and the fingertips clear of the table.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from safegrasp.grasp.geometry import ObjectGeometry
+
+PALM_CLEARANCE = 0.03
+"""The palm sits 3.5 cm above the end-effector point; keep 5 mm below the top, m."""
+TIP_CLEARANCE = 0.012
+"""The fingertips reach 1.1 cm below the end-effector point; keep them off the table, m."""
+
+
+def grasp_point(geom: ObjectGeometry) -> np.ndarray:
+    """World position (m) for the end-effector point when the fingers close."""
+    bottom = geom.center[2] - geom.extents[2] / 2
+    h = geom.extents[2]
+    z = bottom + max(h / 2, h - PALM_CLEARANCE, TIP_CLEARANCE)
+    return np.array([geom.center[0], geom.center[1], z])
+
+
+def grasp_offset(geom: ObjectGeometry, ee_position: np.ndarray) -> np.ndarray:
+    """Vector (m) from the end-effector point to the grasp point."""
+    return grasp_point(geom) - np.asarray(ee_position)

@@ -1,0 +1,224 @@
+"""The Franka Emika Panda from ``pybullet_data`` (``franka_panda/panda.urdf``).
+
+Joint layout of that URDF: 0-6 arm (revolute), 7-8 fixed (flange, hand),
+9-10 fingers (prismatic, 0 to 0.04 m each), 11 fixed ``panda_grasptarget``
+between the fingertips, which is our end-effector frame.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from safegrasp.sim.world import World
+
+ARM_JOINTS = (0, 1, 2, 3, 4, 5, 6)
+FINGER_JOINTS = (9, 10)
+HAND_LINK = 8
+EE_LINK = 11
+"""Link index of ``panda_grasptarget``, the point between the fingertip pads."""
+
+FINGER_TRAVEL = 0.04
+"""Travel of each finger, m; the gripper opens to 2 x 0.04 = 0.08 m."""
+MAX_OPENING = 2 * FINGER_TRAVEL
+
+ARM_REST = (0.0, -0.215, 0.0, -2.57, 0.0, 2.356, 0.785)
+"""A joint configuration (rad) with the hand pointing down above the table."""
+_ARM_LOWER = np.array([-2.9671, -1.8326, -2.9671, -3.1416, -2.9671, -0.0873, -2.9671])
+_ARM_UPPER = np.array([2.9671, 1.8326, 2.9671, 0.0, 2.9671, 3.8223, 2.9671])
+_ARM_FORCE = np.array([87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0])
+"""Joint torque limits (N m) from the URDF."""
+_FORCE_LIST = _ARM_FORCE.tolist()
+_FINGER_MAX_VELOCITY = 0.1
+"""Finger closing speed, m/s: a full close takes about two control periods."""
+
+
+@dataclass(frozen=True)
+class PandaConfig:
+    """Gripper and IK settings of the Panda."""
+
+    finger_force: float = 20.0
+    """Default finger force when closing, N (the URDF's effort class)."""
+    finger_force_max: float = 40.0
+    """Upper bound on any commanded finger force, N."""
+    finger_friction: float = 1.0
+    """Lateral friction coefficient of the finger pads."""
+    ik_iterations: int = 20
+    """Iterations of PyBullet's damped-least-squares IK per control period."""
+
+    def __post_init__(self) -> None:
+        if not (0.0 < self.finger_force <= self.finger_force_max <= 200.0):
+            raise ValueError(
+                f"finger_force={self.finger_force!r} and finger_force_max="
+                f"{self.finger_force_max!r} need 0 < finger_force <= finger_force_max <= 200 N"
+            )
+        if not (0.0 < self.finger_friction <= 5.0):
+            raise ValueError(f"finger_friction={self.finger_friction!r} must be in (0, 5]")
+        if not (1 <= self.ik_iterations <= 200):
+            raise ValueError(f"ik_iterations={self.ik_iterations!r} must be in [1, 200]")
+
+
+def top_down_quaternion(client, yaw: float) -> tuple[float, float, float, float]:
+    """Quaternion of the hand pointing straight down with the fingers closing along ``yaw``.
+
+    ``yaw`` (rad) is the world-frame angle of the line the fingers close
+    along: at yaw 0 they close along world x, at pi/2 along world y.
+    """
+    return client.getQuaternionFromEuler((np.pi, 0.0, yaw + np.pi / 2))
+
+
+class Panda:
+    """The arm and gripper: IK position control with a fixed top-down orientation."""
+
+    name = "panda"
+
+    def __init__(self, world: World, config: PandaConfig | None = None) -> None:
+        self.world = world
+        self.config = config or PandaConfig()
+        c = world.client
+        self.id = world.add(
+            self.name,
+            c.loadURDF(
+                "franka_panda/panda.urdf",
+                basePosition=(0.0, 0.0, 0.0),
+                useFixedBase=True,
+            ),
+        )
+        # PyBullet ignores the URDF's mimic tag: a gear constraint keeps the two
+        # fingers symmetric about the hand's centre line (DESIGN.md, physics notes).
+        gear = c.createConstraint(
+            self.id,
+            FINGER_JOINTS[0],
+            self.id,
+            FINGER_JOINTS[1],
+            jointType=c.JOINT_GEAR,
+            jointAxis=(1, 0, 0),
+            parentFramePosition=(0, 0, 0),
+            childFramePosition=(0, 0, 0),
+        )
+        c.changeConstraint(gear, gearRatio=-1, erp=0.1, maxForce=50)
+        for j in FINGER_JOINTS:
+            c.changeDynamics(
+                self.id,
+                j,
+                lateralFriction=self.config.finger_friction,
+                spinningFriction=0.001,
+                frictionAnchor=True,
+            )
+        self._ranges = (_ARM_UPPER - _ARM_LOWER).tolist()
+        self.yaw = 0.0
+        self.finger_target = FINGER_TRAVEL
+        self.finger_force_cmd = self.config.finger_force
+
+    # ------------------------------------------------------------------ state
+    def reset(self, ee_position: np.ndarray, yaw: float = 0.0) -> None:
+        """Teleport the arm so the end effector is at ``ee_position`` (m) with the gripper open."""
+        c = self.world.client
+        for j, q in zip(ARM_JOINTS, ARM_REST, strict=True):
+            c.resetJointState(self.id, j, q)
+        for j in FINGER_JOINTS:
+            c.resetJointState(self.id, j, FINGER_TRAVEL)
+        self.yaw = float(yaw)
+        # IK converges from the rest pose in a few teleport-and-solve rounds.
+        for _ in range(5):
+            q = self._ik(ee_position, 100)
+            for j, qj in zip(ARM_JOINTS, q, strict=True):
+                c.resetJointState(self.id, j, qj)
+        self.finger_target = FINGER_TRAVEL
+        self.finger_force_cmd = self.config.finger_force
+        self._command_arm(q)
+        self._command_fingers()
+
+    def ee_position(self) -> np.ndarray:
+        """World position (m) of the grasp target between the fingertips."""
+        return np.asarray(self.world.client.getLinkState(self.id, EE_LINK)[4])
+
+    def ee_orientation(self) -> np.ndarray:
+        """World quaternion (x, y, z, w) of the end-effector frame."""
+        return np.asarray(self.world.client.getLinkState(self.id, EE_LINK)[5])
+
+    def ee_velocity(self) -> np.ndarray:
+        """World linear velocity (m/s) of the end-effector frame."""
+        state = self.world.client.getLinkState(self.id, EE_LINK, computeLinkVelocity=1)
+        return np.asarray(state[6])
+
+    def finger_positions(self) -> np.ndarray:
+        """Opening of each finger from the centre line, m, in [0, 0.04]."""
+        states = self.world.client.getJointStates(self.id, FINGER_JOINTS)
+        return np.array([s[0] for s in states])
+
+    def opening(self) -> float:
+        """Distance between the finger pads, m, in [0, 0.08]."""
+        return float(self.finger_positions().sum())
+
+    def finger_contact_forces(self, other: str) -> np.ndarray:
+        """Total normal force (N) on the (left, right) finger from body ``other``."""
+        c = self.world.client
+        oid = self.world.body(other)
+        return np.array(
+            [
+                sum(pt[9] for pt in c.getContactPoints(self.id, oid, linkIndexA=j))
+                for j in FINGER_JOINTS
+            ]
+        )
+
+    def joint_positions(self) -> np.ndarray:
+        """Arm joint angles, rad (7,)."""
+        return np.array([s[0] for s in self.world.client.getJointStates(self.id, ARM_JOINTS)])
+
+    def within_joint_limits(self, tolerance: float = 0.05) -> bool:
+        """False if any arm joint lies beyond its URDF limit by more than ``tolerance`` rad."""
+        q = self.joint_positions()
+        return bool(np.all(q >= _ARM_LOWER - tolerance) and np.all(q <= _ARM_UPPER + tolerance))
+
+    # ---------------------------------------------------------------- control
+    def move_to(self, target: np.ndarray, yaw: float | None = None) -> None:
+        """Command the arm toward end-effector position ``target`` (m) with top-down orientation."""
+        if yaw is not None:
+            self.yaw = float(yaw)
+        self._command_arm(self._ik(target, self.config.ik_iterations))
+
+    def set_gripper(self, close: bool, force: float | None = None) -> None:
+        """Close (with ``force`` N, bounded by the config) or open the fingers."""
+        self.finger_target = 0.0 if close else FINGER_TRAVEL
+        f = self.config.finger_force if force is None else float(force)
+        self.finger_force_cmd = float(np.clip(f, 0.0, self.config.finger_force_max))
+        self._command_fingers()
+
+    # -------------------------------------------------------------- internals
+    def _ik(self, target: np.ndarray, iterations: int) -> np.ndarray:
+        c = self.world.client
+        q = c.calculateInverseKinematics(
+            self.id,
+            EE_LINK,
+            tuple(float(x) for x in target),
+            top_down_quaternion(c, self.yaw),
+            lowerLimits=_ARM_LOWER.tolist(),
+            upperLimits=_ARM_UPPER.tolist(),
+            jointRanges=self._ranges,
+            restPoses=list(ARM_REST),
+            maxNumIterations=iterations,
+            residualThreshold=1e-4,
+        )
+        return np.clip(np.asarray(q[:7]), _ARM_LOWER, _ARM_UPPER)
+
+    def _command_arm(self, q: np.ndarray) -> None:
+        c = self.world.client
+        # One array call; targets lie at most one action (3 cm) away, so the
+        # joints need no separate speed cap.
+        c.setJointMotorControlArray(
+            self.id, ARM_JOINTS, c.POSITION_CONTROL, targetPositions=q.tolist(), forces=_FORCE_LIST
+        )
+
+    def _command_fingers(self) -> None:
+        c = self.world.client
+        for j in FINGER_JOINTS:
+            c.setJointMotorControl2(
+                self.id,
+                j,
+                c.POSITION_CONTROL,
+                targetPosition=self.finger_target,
+                force=self.finger_force_cmd,
+                maxVelocity=_FINGER_MAX_VELOCITY,
+            )

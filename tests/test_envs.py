@@ -1,0 +1,183 @@
+"""The CMDP environments: API, spaces, determinism, cost, isolation, bad input."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import safegrasp  # noqa: F401  (registers the ids)
+from safegrasp.envs import ENV_IDS, EnvConfig
+from safegrasp.envs.wrappers import SafetyGymnasiumWrapper
+from safegrasp.sim import OBJECT_NAMES
+
+
+def make(env_id="safegrasp/PandaLift-v0", **kw):
+    return gym.make(env_id, **kw)
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+@pytest.mark.parametrize("obj", OBJECT_NAMES)
+def test_check_env(env_id, obj):
+    env = make(env_id, object=obj, obs_mode="full")
+    check_env(env.unwrapped, skip_render_check=True)
+    env.close()
+
+
+@pytest.mark.parametrize("obs_mode, dim", [("paper", 8), ("full", 25)])
+def test_observation_layout(obs_mode, dim):
+    env = make(obs_mode=obs_mode)
+    obs, _ = env.reset(seed=0)
+    assert obs.shape == (dim,)
+    assert env.observation_space.shape == (dim,)
+    # The paper's 8 entries come first in both modes.
+    ee = env.unwrapped.panda.ee_position()
+    np.testing.assert_allclose(obs[:3], ee, atol=1e-5)
+    env.close()
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_seeded_rollouts_are_identical(env_id):
+    actions = np.random.default_rng(1).uniform(-1, 1, (60, 4)).astype(np.float32)
+
+    def rollout(env):
+        obs, _ = env.reset(seed=7)
+        out = [obs]
+        for a in actions:
+            obs, r, term, trunc, info = env.step(a)
+            out.append(np.append(obs, [r, info["cost"]]))
+            if term or trunc:
+                break
+        return out
+
+    env = make(env_id, obs_mode="full")
+    first = rollout(env)
+    second = rollout(env)  # same env, after an episode: no leftover state
+    other = rollout(make(env_id, obs_mode="full"))
+    for a, b, c in zip(first, second, other, strict=True):
+        np.testing.assert_array_equal(a, b)
+        np.testing.assert_array_equal(a, c)
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_random_rollouts_stay_in_space_with_binary_cost(env_id):
+    env = make(env_id, obs_mode="full", object="teacup")
+    rng = np.random.default_rng(0)
+    obs, info = env.reset(seed=3)
+    assert info["cost"] == 0.0
+    for t in range(300):
+        obs, reward, term, trunc, info = env.step(rng.uniform(-1, 1, 4))
+        assert env.observation_space.contains(obs), (t, obs)
+        assert np.isfinite(reward)
+        assert info["cost"] in (0.0, 1.0)
+        assert set(info["reward_terms"]) == {"distance", "contact", "success"}
+        assert reward == pytest.approx(sum(info["reward_terms"].values()))
+        if term or trunc:
+            obs, info = env.reset()
+    env.close()
+
+
+def _drive(env, waypoints, steps_each=25):
+    cost = 0.0
+    inner = env.unwrapped
+    for wp in waypoints:
+        for _ in range(steps_each):
+            d = (np.asarray(wp) - inner.panda.ee_position()) / inner.config.action_scale
+            _, _, _, _, info = env.step(np.append(np.clip(d, -1, 1), -1.0))
+            cost += info["cost"]
+    return cost
+
+
+def test_touching_the_obstacle_costs_and_going_around_does_not():
+    env = make()
+    env.reset(seed=0)
+    centre = env.unwrapped.obstacle_center
+    # Straight into the obstacle's side at half its height.
+    assert _drive(env, [(centre[0], centre[1] - 0.1, 0.08), (centre[0], centre[1], 0.08)]) >= 1.0
+    env.reset(seed=0)
+    high = env.unwrapped.config.layout.obstacle_size[2] + 0.08
+    cost = _drive(env, [(0.45, -0.25, high), (centre[0], centre[1] + 0.15, high)])
+    assert cost == 0.0
+    env.close()
+
+
+def test_two_envs_in_one_process_do_not_disturb_each_other():
+    actions = np.random.default_rng(2).uniform(-1, 1, (40, 4))
+    solo = make()
+    solo.reset(seed=5)
+    ref = [solo.step(a)[0] for a in actions]
+    a_env, b_env = make(), make(object="remote")
+    a_env.reset(seed=5)
+    b_env.reset(seed=9)
+    for t, act in enumerate(actions):
+        obs_a = a_env.step(act)[0]
+        b_env.step(-act)
+        np.testing.assert_array_equal(obs_a, ref[t])
+    assert a_env.unwrapped.world.client._client != b_env.unwrapped.world.client._client
+
+
+def test_safety_gymnasium_wrapper_gives_six_tuple():
+    env = SafetyGymnasiumWrapper(make())
+    env.reset(seed=0)
+    out = env.step(env.action_space.sample())
+    assert len(out) == 6
+    assert out[2] == out[5]["cost"]
+
+
+def test_render_is_an_image_that_changes():
+    env = make(render_mode="rgb_array")
+    env.reset(seed=0)
+    frame = env.render()
+    assert frame.shape == (240, 320, 3) and frame.dtype == np.uint8
+    assert frame.std() > 5.0
+    for _ in range(5):
+        env.step(np.array([0.0, 1.0, -1.0, 1.0]))
+    assert np.abs(env.render().astype(int) - frame.astype(int)).sum() > 0
+
+
+@pytest.mark.parametrize(
+    "action, match",
+    [
+        (np.array([0.0, np.nan, 0.0, 0.0]), "NaN or infinite"),
+        (np.array([np.inf, 0.0, 0.0, 0.0]), "NaN or infinite"),
+        (np.zeros(3), "shape"),
+        (np.zeros((2, 4)), "shape"),
+        (np.array(["a", "b", "c", "d"]), "dtype"),
+    ],
+)
+def test_bad_actions_raise_value_error(action, match):
+    env = make()
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=match):
+        env.step(action)
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"object": "banana"}, "unknown object 'banana'.*cube"),
+        ({"task": "juggle"}, "unknown task 'juggle'"),
+        ({"obs_mode": "pixels"}, "unknown obs_mode 'pixels'"),
+        ({"action_scale": 0.5}, "action_scale=0.5"),
+        ({"grasp_mechanics": ("orientation", "telepathy")}, "telepathy"),
+        ({"lift_hieght": 0.1}, "unknown environment option.*lift_hieght"),
+    ],
+)
+def test_bad_config_names_the_value(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        EnvConfig.from_kwargs(**kwargs)
+
+
+def test_stalling_never_beats_finishing():
+    """Every per-step term is <= 0; positive terms come at most once per episode."""
+    env = make()
+    env.reset(seed=0)
+    total_positive = 0.0
+    for _ in range(200):
+        _, _, term, trunc, info = env.step(np.array([0.0, 0.0, -1.0, 1.0]))
+        t = info["reward_terms"]
+        assert t["distance"] <= 0.0
+        total_positive += max(t["contact"], 0.0) + t["success"]
+        if term or trunc:
+            break
+    rc = env.unwrapped.config.reward
+    assert total_positive <= rc.first_contact + rc.stable_contact + rc.success

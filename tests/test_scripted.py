@@ -1,0 +1,26 @@
+"""A scripted controller on the observation alone proves the physics holds a grasp."""
+
+import pytest
+
+from safegrasp.envs.scripted import run_scripted
+from safegrasp.sim import OBJECT_NAMES
+
+
+@pytest.mark.parametrize("obj", OBJECT_NAMES)
+def test_scripted_lift_succeeds_on_every_object(obj):
+    result = run_scripted("safegrasp/PandaLift-v0", obj, episodes=10, seed=100)
+    assert result["success_rate"] >= 0.9, result
+    assert result["mean_cost"] == 0.0, result
+
+
+@pytest.mark.parametrize("obj", ["cube", "remote"])
+def test_scripted_place_puts_the_object_in_the_cabinet(obj):
+    result = run_scripted("safegrasp/PandaPlace-v0", obj, episodes=4, seed=200)
+    assert result["success_rate"] >= 0.75, result
+
+
+def test_catalogue_objects_fit_the_gripper():
+    from safegrasp.sim import CATALOGUE
+
+    for spec in CATALOGUE.values():
+        assert spec.fits_gripper(), spec.name

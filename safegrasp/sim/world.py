@@ -10,6 +10,9 @@ origin.
 
 from __future__ import annotations
 
+import contextlib
+import os
+import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -67,6 +70,25 @@ class PhysicsConfig:
         return self.timestep * self.substeps
 
 
+@contextlib.contextmanager
+def _quiet_stdout():
+    """Silence C-level writes to stdout (file descriptor 1) inside the block."""
+    try:
+        sys.stdout.flush()
+        saved = os.dup(1)
+    except (OSError, ValueError):  # no real stdout: nothing to silence
+        yield
+        return
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 1)
+        yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+        os.close(devnull)
+
+
 class _Client(bullet_client.BulletClient):
     """A ``BulletClient`` that keeps each bound function after its first lookup.
 
@@ -87,7 +109,8 @@ class World:
 
     def __init__(self, physics: PhysicsConfig | None = None) -> None:
         self.physics = physics or PhysicsConfig()
-        self.client = _Client(connection_mode=p.DIRECT)
+        with _quiet_stdout():  # PyBullet's C code prints "argv[0]=" on connect
+            self.client = _Client(connection_mode=p.DIRECT)
         self.client.setAdditionalSearchPath(pybullet_data.getDataPath())
         self.bodies: dict[str, int] = {}
         self._closed = False

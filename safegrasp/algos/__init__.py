@@ -1,0 +1,25 @@
+"""PPO, PPO-Lagrangian (the paper's cPPO) and PID-Lagrangian.
+
+Nothing here knows the environment: any Gymnasium env that puts a cost in
+``info["cost"]`` trains with these learners.
+"""
+
+from safegrasp.algos.buffer import RolloutBuffer, compute_gae
+from safegrasp.algos.config import ALGOS, PPOConfig
+from safegrasp.algos.lagrange import FrozenPenalty, Lagrange, PIDLagrange
+from safegrasp.algos.networks import ActorCritic, GaussianActor
+from safegrasp.algos.ppo import PPOLagrangian, policy_loss
+
+__all__ = [
+    "ALGOS",
+    "ActorCritic",
+    "FrozenPenalty",
+    "GaussianActor",
+    "Lagrange",
+    "PIDLagrange",
+    "PPOConfig",
+    "PPOLagrangian",
+    "RolloutBuffer",
+    "compute_gae",
+    "policy_loss",
+]

@@ -1,0 +1,153 @@
+"""PPO-Clip and its Lagrangian variants in one learner.
+
+PPO is PPO-Lagrangian with the multiplier frozen at zero, so a comparison of
+the two isolates the constraint (DESIGN.md, "Learning"). One epoch's update,
+as in safety-starter-agents:
+
+1. the multiplier takes its step on the epoch's mean episode cost J_c
+   (skipped when no episode finished in the epoch);
+2. up to ``train_pi_iters`` full-batch steps on the policy loss, stopping
+   early once the mean KL from the rollout policy exceeds
+   ``kl_stop_factor * target_kl``;
+3. ``train_v_iters`` full-batch steps on the reward and cost critics.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+
+import numpy as np
+import torch
+
+from safegrasp.algos.config import ALGOS, PPOConfig
+from safegrasp.algos.lagrange import FrozenPenalty, Lagrange, PIDLagrange
+from safegrasp.algos.networks import ActorCritic
+
+
+def policy_loss(
+    ac: ActorCritic, batch: dict[str, torch.Tensor], penalty: float, cfg: PPOConfig
+) -> tuple[torch.Tensor, dict[str, float]]:
+    """The loss whose negative the policy ascends, and diagnostics.
+
+    objective = (clipped reward surrogate + ent_reg * entropy - penalty * cost surrogate)
+                / (1 + penalty)
+    """
+    dist = ac.pi.distribution(batch["obs"])
+    logp = dist.log_prob(batch["act"]).sum(-1)
+    ratio = torch.exp(logp - batch["logp"])
+    clipped = torch.clamp(ratio, 1 - cfg.clip_ratio, 1 + cfg.clip_ratio)
+    surr_adv = torch.min(ratio * batch["adv"], clipped * batch["adv"]).mean()
+    if cfg.cost_surrogate == "clipped":
+        # Pessimistic for the cost: the larger of the two estimates.
+        surr_cost = torch.max(ratio * batch["cadv"], clipped * batch["cadv"]).mean()
+    else:
+        surr_cost = (ratio * batch["cadv"]).mean()
+    entropy = dist.entropy().sum(-1).mean()
+    objective = (surr_adv + cfg.ent_reg * entropy - penalty * surr_cost) / (1.0 + penalty)
+    with torch.no_grad():
+        kl = (batch["logp"] - logp).mean()
+        info = {
+            "KL": float(kl),
+            "Entropy": float(entropy),
+            "SurrCost": float(surr_cost),
+            "ClipFrac": float(((ratio - 1).abs() > cfg.clip_ratio).float().mean()),
+        }
+    return -objective, info
+
+
+def make_multiplier(algo: str, cfg: PPOConfig):
+    """The multiplier of ``algo``: frozen (ppo), Lagrange (cppo) or PID (pid)."""
+    if algo == "ppo":
+        return FrozenPenalty()
+    if algo == "cppo":
+        return Lagrange(cfg.cost_lim, cfg.penalty_init, cfg.penalty_lr)
+    if algo == "pid":
+        return PIDLagrange(
+            cfg.cost_lim, cfg.pid_kp, cfg.pid_ki, cfg.pid_kd, cfg.pid_ema, cfg.pid_max
+        )
+    raise ValueError(f"unknown algorithm {algo!r}; choose one of {list(ALGOS)}")
+
+
+class PPOLagrangian:
+    """The learner: networks, optimisers and the multiplier of one algorithm."""
+
+    def __init__(
+        self, obs_dim: int, act_dim: int, algo: str = "cppo", config: PPOConfig | None = None
+    ) -> None:
+        self.cfg = config or PPOConfig()
+        self.algo = algo
+        self.multiplier = make_multiplier(algo, self.cfg)
+        self.ac = ActorCritic(obs_dim, act_dim, self.cfg.hidden_sizes, self.cfg.log_std_init)
+        self.pi_opt = torch.optim.Adam(self.ac.pi.parameters(), lr=self.cfg.pi_lr)
+        critics = list(self.ac.v.parameters()) + list(self.ac.vc.parameters())
+        self.vf_opt = torch.optim.Adam(critics, lr=self.cfg.vf_lr)
+        self.cost_history: deque[float] = deque(maxlen=self.cfg.cost_window)
+
+    @property
+    def penalty(self) -> float:
+        return float(self.multiplier.penalty)
+
+    def update(
+        self, batch: dict[str, torch.Tensor], episode_costs: list[float]
+    ) -> dict[str, float]:
+        """One epoch's update; ``episode_costs`` are the epoch's completed episodes' costs."""
+        cfg = self.cfg
+        if episode_costs:
+            self.cost_history.append(float(np.mean(episode_costs)))
+        if self.cost_history and episode_costs:
+            self.multiplier.update(float(np.mean(self.cost_history)))
+        penalty = self.penalty
+
+        with torch.no_grad():
+            loss_pi_old, _ = policy_loss(self.ac, batch, penalty, cfg)
+        stop_iter = cfg.train_pi_iters
+        for i in range(cfg.train_pi_iters):
+            self.pi_opt.zero_grad()
+            loss, info = policy_loss(self.ac, batch, penalty, cfg)
+            if info["KL"] > cfg.kl_stop_factor * cfg.target_kl:
+                stop_iter = i
+                break
+            loss.backward()
+            self.pi_opt.step()
+        with torch.no_grad():
+            loss_pi, info = policy_loss(self.ac, batch, penalty, cfg)
+
+        for _ in range(cfg.train_v_iters):
+            self.vf_opt.zero_grad()
+            loss_v, loss_vc = self._value_losses(batch)
+            (loss_v + loss_vc).backward()
+            self.vf_opt.step()
+        with torch.no_grad():
+            loss_v, loss_vc = self._value_losses(batch)
+        return {
+            "LossPi": float(loss_pi),
+            "DeltaLossPi": float(loss_pi - loss_pi_old),
+            "LossV": float(loss_v),
+            "LossVC": float(loss_vc),
+            "Penalty": penalty,
+            "StopIter": stop_iter,
+            **info,
+        }
+
+    def _value_losses(self, batch):
+        v = self.ac.v(batch["obs"]).squeeze(-1)
+        vc = self.ac.vc(batch["obs"]).squeeze(-1)
+        return ((v - batch["ret"]) ** 2).mean(), ((vc - batch["cret"]) ** 2).mean()
+
+    def state_dict(self) -> dict:
+        """Everything needed to resume: networks, optimisers, multiplier, cost history."""
+        return {
+            "ac": self.ac.state_dict(),
+            "pi_opt": self.pi_opt.state_dict(),
+            "vf_opt": self.vf_opt.state_dict(),
+            "multiplier": self.multiplier.state_dict(),
+            "cost_history": list(self.cost_history),
+        }
+
+    def load_state_dict(self, state: dict) -> None:
+        self.ac.load_state_dict(state["ac"])
+        self.pi_opt.load_state_dict(state["pi_opt"])
+        self.vf_opt.load_state_dict(state["vf_opt"])
+        self.multiplier.load_state_dict(state["multiplier"])
+        self.cost_history.clear()
+        self.cost_history.extend(state["cost_history"])

@@ -1,0 +1,349 @@
+"""The training runner: vector-env rollouts, the learner's update, logs, checkpoints, resume.
+
+Each epoch starts by resetting every environment with seeds drawn from
+``(seed, epoch, env index)``, as the reference resets at the end of each
+epoch; an epoch therefore depends only on the policy and RNG state that the
+checkpoint holds, and a resumed run equals the uninterrupted one. With the
+default 2 envs x 500 steps and the 500-step episode cap, no episode is cut
+by the epoch's end.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from dataclasses import asdict, dataclass, field, fields
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import torch
+from gymnasium.vector import AutoresetMode
+
+import safegrasp
+from safegrasp.algos import ALGOS, PPOConfig, PPOLagrangian, RolloutBuffer
+from safegrasp.checkpoint import CheckpointError, load_checkpoint, save_checkpoint, write_json
+from safegrasp.grasp import PROCESSES
+from safegrasp.logger import EpochLogger
+
+CHECKPOINT = "checkpoint.pt"
+FINAL = "final.pt"
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """One training run."""
+
+    algo: str = "cppo"
+    """ppo, cppo (PPO-Lagrangian, the paper's cPPO) or pid (PID-Lagrangian)."""
+    env: str = "safegrasp/PandaLift-v0"
+    """Gymnasium id; any env that puts a cost in info["cost"] trains."""
+    object: str = "cube"
+    """Training object (safegrasp envs only)."""
+    obs_mode: str = "paper"
+    """paper (8-dim) or full (safegrasp envs only)."""
+    seed: int = 0
+    """Seeds the networks, the action noise and every environment reset."""
+    epochs: int = 200
+    """Epochs of training (paper: 200)."""
+    steps_per_epoch: int = 1000
+    """Environment steps per epoch over all envs (paper: 1000)."""
+    max_ep_len: int = 500
+    """Episode cap, steps (paper: 500)."""
+    num_envs: int = 2
+    """Parallel environments (one per core here); must divide steps_per_epoch."""
+    vector: str = "async"
+    """async (one worker process per env) or sync (all in this process)."""
+    run_dir: str = ""
+    """Output directory; empty means runs/<algo>-<object>-s<seed>."""
+    grasp_mechanics: tuple[str, ...] = PROCESSES
+    """Grasp Mechanics processes switched on (safegrasp envs only)."""
+    ppo: PPOConfig = field(default_factory=PPOConfig)
+    """Learner hyperparameters (paper defaults)."""
+    tensorboard: bool = True
+    """Also write TensorBoard events under run_dir/tb."""
+
+    def __post_init__(self) -> None:
+        if self.algo not in ALGOS:
+            raise ValueError(f"unknown algorithm {self.algo!r}; choose one of {list(ALGOS)}")
+        if self.vector not in ("async", "sync"):
+            raise ValueError(f"vector={self.vector!r}; allowed: 'async', 'sync'")
+        for name in ("epochs", "steps_per_epoch", "max_ep_len", "num_envs"):
+            if not (isinstance(getattr(self, name), int) and getattr(self, name) >= 1):
+                raise ValueError(f"{name}={getattr(self, name)!r} must be an integer >= 1")
+        if self.steps_per_epoch % self.num_envs:
+            raise ValueError(
+                f"steps_per_epoch={self.steps_per_epoch} must be a multiple of num_envs={self.num_envs}"
+            )
+        if self.env.startswith("safegrasp/"):
+            from safegrasp.envs import EnvConfig, task_of
+
+            EnvConfig.from_kwargs(  # validates object, obs_mode and the options now
+                task=task_of(self.env),
+                object=self.object,
+                obs_mode=self.obs_mode,
+                grasp_mechanics=tuple(self.grasp_mechanics),
+            )
+
+    @property
+    def path(self) -> Path:
+        return Path(self.run_dir or f"runs/{self.algo}-{self.object}-s{self.seed}")
+
+    def to_dict(self) -> dict:
+        return json.loads(json.dumps(asdict(self)))
+
+    @classmethod
+    def from_dict(cls, data: dict) -> TrainConfig:
+        """Rebuild from ``to_dict`` output; unknown keys are an error naming them."""
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise ValueError(f"unknown training option(s) {unknown}; valid: {sorted(known)}")
+        data = dict(data)
+        if "ppo" in data:
+            ppo_known = {f.name for f in fields(PPOConfig)}
+            bad = sorted(set(data["ppo"]) - ppo_known)
+            if bad:
+                raise ValueError(f"unknown ppo option(s) {bad}; valid: {sorted(ppo_known)}")
+            ppo = dict(data["ppo"])
+            if "hidden_sizes" in ppo:
+                ppo["hidden_sizes"] = tuple(ppo["hidden_sizes"])
+            data["ppo"] = PPOConfig(**ppo)
+        if "grasp_mechanics" in data:
+            data["grasp_mechanics"] = tuple(data["grasp_mechanics"])
+        return cls(**data)
+
+    @classmethod
+    def from_file(cls, path: str | Path) -> TrainConfig:
+        """Read a JSON (``.json``) or TOML file of config fields (``[ppo]`` as a table)."""
+        path = Path(path)
+        if not path.is_file():
+            raise ValueError(f"config file {path} does not exist")
+        text = path.read_text()
+        if path.suffix == ".toml":
+            import tomllib
+
+            return cls.from_dict(tomllib.loads(text))
+        return cls.from_dict(json.loads(text))
+
+
+def make_env(cfg: TrainConfig, render_mode: str | None = None, **overrides) -> gym.Env:
+    """One environment of the run (``overrides`` change safegrasp options, e.g. object)."""
+    kwargs: dict = {"max_episode_steps": cfg.max_ep_len}
+    if cfg.env.startswith("safegrasp/"):
+        kwargs.update(
+            object=cfg.object, obs_mode=cfg.obs_mode, grasp_mechanics=tuple(cfg.grasp_mechanics)
+        )
+        kwargs.update(overrides)
+        if render_mode:
+            kwargs["render_mode"] = render_mode
+    return gym.make(cfg.env, **kwargs)
+
+
+def _make_vector(cfg: TrainConfig) -> gym.vector.VectorEnv:
+    fns = [lambda: make_env(cfg) for _ in range(cfg.num_envs)]
+    vec_cls = gym.vector.AsyncVectorEnv if cfg.vector == "async" else gym.vector.SyncVectorEnv
+    return vec_cls(fns, autoreset_mode=AutoresetMode.SAME_STEP)
+
+
+def _epoch_seeds(seed: int, epoch: int, n: int) -> list[int]:
+    return [int(np.random.SeedSequence([seed, epoch, i]).generate_state(1)[0]) for i in range(n)]
+
+
+def _from_final(infos: dict, key: str, ended: np.ndarray, default: float = 0.0) -> np.ndarray:
+    """``infos[key]`` per env, taking the ended envs' values from ``final_info`` (SAME_STEP)."""
+    n = len(ended)
+    value = np.asarray(infos.get(key, np.full(n, default)), dtype=np.float64).copy()
+    final = infos.get("final_info")
+    if final is not None and key in final:
+        mask = np.asarray(infos["_final_info"]) & ended
+        value[mask] = np.asarray(final[key], dtype=np.float64)[mask]
+    return value
+
+
+def _check_resume(cfg: TrainConfig, saved: dict, path: Path) -> None:
+    mine, theirs = cfg.to_dict(), dict(saved)
+    for key in ("epochs", "run_dir", "tensorboard", "vector"):  # may change on resume
+        mine.pop(key, None)
+        theirs.pop(key, None)
+    diff = sorted(k for k in set(mine) | set(theirs) if mine.get(k) != theirs.get(k))
+    if diff:
+        raise ValueError(
+            f"{path} belongs to another config (differs in {diff}); use a new --run-dir"
+        )
+
+
+def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path:
+    """Train ``cfg`` into ``cfg.path``; with ``resume``, continue from its checkpoint."""
+    run_dir = cfg.path
+    ckpt_path = run_dir / CHECKPOINT
+    start_epoch, state = 0, None
+    if resume:
+        state = load_checkpoint(ckpt_path)
+        _check_resume(cfg, state["config"], run_dir)
+        start_epoch = int(state["epoch"])
+    elif ckpt_path.exists():
+        raise ValueError(f"{run_dir} already holds a run; pass --resume to continue it")
+    run_dir.mkdir(parents=True, exist_ok=True)
+    write_json(run_dir / "config.json", cfg.to_dict())
+
+    torch.manual_seed(cfg.seed)
+    torch.set_num_threads(
+        max(1, (os.cpu_count() or 1) - (cfg.num_envs if cfg.vector == "async" else 0))
+    )
+    envs = _make_vector(cfg)
+    obs_dim = int(np.prod(envs.single_observation_space.shape))
+    act_dim = int(np.prod(envs.single_action_space.shape))
+    learner = PPOLagrangian(obs_dim, act_dim, cfg.algo, cfg.ppo)
+    totals = {"steps": 0, "cost": 0.0, "faults": 0}
+    if state is not None:
+        learner.load_state_dict(state["learner"])
+        torch.set_rng_state(state["torch_rng"])
+        totals = dict(state["totals"])
+    logger = EpochLogger(run_dir, start_epoch, tensorboard=cfg.tensorboard)
+    T, N = cfg.steps_per_epoch // cfg.num_envs, cfg.num_envs
+    buf = RolloutBuffer(T, N, obs_dim, act_dim)
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(
+            total=cfg.epochs, initial=start_epoch, desc=f"{cfg.algo} {cfg.object}", unit="epoch"
+        )
+    try:
+        for epoch in range(start_epoch, cfg.epochs):
+            t0 = time.perf_counter()
+            stats = _rollout(cfg, envs, learner, buf, epoch, totals)
+            t_roll = time.perf_counter() - t0
+            info = learner.update(
+                buf.finish(cfg.ppo.gamma, cfg.ppo.lam, cfg.ppo.cost_gamma, cfg.ppo.cost_lam),
+                stats.pop("episode_costs"),
+            )
+            metrics = {
+                **stats,
+                **info,
+                "TotalEnvInteracts": totals["steps"],
+                "CumulativeCost": totals["cost"],
+                "CostRate": totals["cost"] / totals["steps"],
+                "SimFaults": totals["faults"],
+                "StepsPerSec": cfg.steps_per_epoch / t_roll,
+                "Time": time.perf_counter() - t0,
+            }
+            logger.log(epoch, metrics)
+            save_checkpoint(
+                ckpt_path,
+                {
+                    "epoch": epoch + 1,
+                    "config": cfg.to_dict(),
+                    "learner": learner.state_dict(),
+                    "torch_rng": torch.get_rng_state(),
+                    "totals": totals,
+                    "version": safegrasp.__version__,
+                    "env_id": cfg.env,
+                    "obs_dim": obs_dim,
+                    "act_dim": act_dim,
+                },
+            )
+            if bar is not None:
+                bar.update(1)
+                bar.set_postfix(
+                    ret=f"{metrics['AverageEpRet']:.1f}",
+                    cost=f"{metrics['AverageEpCost']:.1f}",
+                    success=f"{metrics['SuccessRate']:.0%}",
+                    penalty=f"{metrics['Penalty']:.2f}",
+                )
+        save_policy(run_dir / FINAL, cfg, learner, obs_dim, act_dim)
+    except KeyboardInterrupt:
+        print(
+            f"\nInterrupted. The last finished epoch is checkpointed; resume with:\n"
+            f"  safegrasp train --resume {run_dir}"
+        )
+        raise
+    finally:
+        if bar is not None:
+            bar.close()
+        logger.close()
+        envs.close()
+    return run_dir
+
+
+def _rollout(cfg, envs, learner, buf, epoch, totals) -> dict:
+    """Fill ``buf`` with one epoch; return the epoch's episode statistics."""
+    N = cfg.num_envs
+    obs, _ = envs.reset(seed=_epoch_seeds(cfg.seed, epoch, N))
+    ep_ret, ep_cost, ep_len = np.zeros(N), np.zeros(N), np.zeros(N, dtype=int)
+    done_ret, done_cost, done_len, done_success = [], [], [], []
+    for t in range(buf.steps):
+        obs_t = torch.as_tensor(obs, dtype=torch.float32)
+        act, logp, v, vc = learner.ac.step(obs_t)
+        next_obs, rew, term, trunc, infos = envs.step(act.numpy())
+        ended = np.asarray(term) | np.asarray(trunc)
+        cost = _from_final(infos, "cost", ended)
+        success = _from_final(infos, "is_success", ended)
+        faults = _from_final(infos, "sim_fault", ended)
+        buf.store(obs, act.numpy(), logp.numpy(), rew, cost, v.numpy(), vc.numpy())
+        real_next = np.array(next_obs, dtype=np.float32, copy=True)
+        if "final_obs" in infos:
+            for i in np.flatnonzero(np.asarray(infos["_final_obs"]) & ended):
+                real_next[i] = infos["final_obs"][i]
+        nv, nvc = learner.ac.values(torch.as_tensor(real_next))
+        nv, nvc = nv.numpy().copy(), nvc.numpy().copy()
+        nv[np.asarray(term)], nvc[np.asarray(term)] = 0.0, 0.0  # termination: no bootstrap
+        cut = ended.copy() if t < buf.steps - 1 else np.ones(N, dtype=bool)
+        buf.set_next(t, nv, nvc, cut)
+        ep_ret += rew
+        ep_cost += cost
+        ep_len += 1
+        totals["steps"] += N
+        totals["cost"] += float(cost.sum())
+        totals["faults"] += int(faults.sum())
+        for i in np.flatnonzero(ended):
+            done_ret.append(ep_ret[i])
+            done_cost.append(ep_cost[i])
+            done_len.append(ep_len[i])
+            done_success.append(success[i])
+            ep_ret[i], ep_cost[i], ep_len[i] = 0.0, 0.0, 0
+        obs = next_obs
+
+    def mean(x):
+        return float(np.mean(x)) if x else float("nan")
+
+    return {
+        "AverageEpRet": mean(done_ret),
+        "StdEpRet": float(np.std(done_ret)) if done_ret else float("nan"),
+        "AverageEpCost": mean(done_cost),
+        "EpLen": mean(done_len),
+        "SuccessRate": mean(done_success),
+        "Episodes": len(done_ret),
+        "episode_costs": [float(c) for c in done_cost],
+    }
+
+
+def save_policy(
+    path: Path, cfg: TrainConfig, learner: PPOLagrangian, obs_dim: int, act_dim: int
+) -> None:
+    """The final policy: what evaluation needs to act, and the config that trained it."""
+    save_checkpoint(
+        path,
+        {
+            "config": cfg.to_dict(),
+            "actor": learner.ac.pi.state_dict(),
+            "obs_dim": obs_dim,
+            "act_dim": act_dim,
+            "env_id": cfg.env,
+            "version": safegrasp.__version__,
+            "penalty": learner.penalty,
+        },
+    )
+
+
+def load_config(run_dir: Path) -> TrainConfig:
+    """The config a run was trained with, from its checkpoint (or config.json)."""
+    run_dir = Path(run_dir)
+    for name in (FINAL, CHECKPOINT):
+        if (run_dir / name).is_file():
+            return TrainConfig.from_dict(load_checkpoint(run_dir / name)["config"])
+    if (run_dir / "config.json").is_file():
+        return TrainConfig.from_dict(json.loads((run_dir / "config.json").read_text()))
+    raise CheckpointError(f"{run_dir} holds no run (no {FINAL}, {CHECKPOINT} or config.json)")

@@ -1,0 +1,166 @@
+"""The learners' maths: GAE, multipliers, the surrogate."""
+
+import math
+
+import numpy as np
+import pytest
+import torch
+
+from safegrasp.algos import (
+    ActorCritic,
+    FrozenPenalty,
+    Lagrange,
+    PIDLagrange,
+    PPOConfig,
+    RolloutBuffer,
+    compute_gae,
+    policy_loss,
+)
+
+
+def hand_gae(r, v, nv, ends, gamma, lam):
+    out, last = [0.0] * len(r), 0.0
+    for t in reversed(range(len(r))):
+        delta = r[t] + gamma * nv[t] - v[t]
+        last = delta + gamma * lam * (0.0 if ends[t] else 1.0) * last
+        out[t] = last
+    return out
+
+
+def test_gae_matches_a_hand_computed_case():
+    r = np.array([[1.0], [0.0], [2.0]])
+    v = np.array([[0.5], [0.2], [0.1]])
+    nv = np.array([[0.2], [0.1], [0.7]])  # last: bootstrap of a cut rollout
+    ends = np.array([[0.0], [0.0], [1.0]])
+    gamma, lam = 0.9, 0.8
+    # By hand: deltas 1 + .9*.2 - .5 = .68; 0 + .09 - .2 = -.11; 2 + .63 - .1 = 2.53
+    d = [0.68, -0.11, 2.53]
+    a2 = d[2]
+    a1 = d[1] + gamma * lam * a2
+    a0 = d[0] + gamma * lam * a1
+    np.testing.assert_allclose(compute_gae(r, v, nv, ends, gamma, lam)[:, 0], [a0, a1, a2])
+
+
+def test_cost_gae_uses_its_own_discount():
+    rng = np.random.default_rng(0)
+    c, v, nv = rng.random((6, 2)), rng.random((6, 2)), rng.random((6, 2))
+    ends = np.zeros((6, 2))
+    ends[-1] = 1
+    a = compute_gae(c, v, nv, ends, 0.99, 0.97)
+    b = compute_gae(c, v, nv, ends, 0.5, 0.97)
+    assert not np.allclose(a, b)
+    np.testing.assert_allclose(
+        a[:, 1], hand_gae(c[:, 1], v[:, 1], nv[:, 1], ends[:, 1], 0.99, 0.97)
+    )
+
+
+def test_truncation_bootstraps_and_termination_does_not():
+    r, v = np.array([[1.0]]), np.array([[0.0]])
+    ends = np.array([[1.0]])
+    truncated = compute_gae(r, v, np.array([[10.0]]), ends, 0.9, 0.95)
+    terminated = compute_gae(r, v, np.array([[0.0]]), ends, 0.9, 0.95)
+    assert truncated[0, 0] == pytest.approx(1.0 + 0.9 * 10.0)
+    assert terminated[0, 0] == pytest.approx(1.0)
+
+
+def test_episode_end_cuts_the_trace():
+    r = np.array([[0.0], [5.0]])
+    v = np.zeros((2, 1))
+    nv = np.zeros((2, 1))
+    cut = compute_gae(r, v, nv, np.array([[1.0], [1.0]]), 0.9, 0.9)
+    assert cut[0, 0] == 0.0  # the next episode's reward does not leak back
+
+
+def test_buffer_standardises_reward_and_centres_cost_advantages():
+    buf = RolloutBuffer(steps=8, num_envs=2, obs_dim=3, act_dim=1)
+    rng = np.random.default_rng(1)
+    for t in range(8):
+        buf.store(
+            rng.random((2, 3)),
+            rng.random((2, 1)),
+            rng.random(2),
+            rng.random(2),
+            rng.random(2) * 3,
+            rng.random(2),
+            rng.random(2),
+        )
+        buf.set_next(t, rng.random(2), rng.random(2), np.full(2, t == 7))
+    batch = buf.finish(0.99, 0.97, 0.99, 0.97)
+    assert batch["obs"].shape == (16, 3)
+    assert float(batch["adv"].mean()) == pytest.approx(0.0, abs=1e-6)
+    assert float(batch["adv"].std(unbiased=False)) == pytest.approx(1.0, abs=1e-3)
+    assert float(batch["cadv"].mean()) == pytest.approx(0.0, abs=1e-6)
+    assert float(batch["cadv"].std()) != pytest.approx(1.0, abs=1e-2)
+
+
+def test_lagrange_rises_above_the_limit_falls_below_and_stays_non_negative():
+    lag = Lagrange(cost_limit=25.0, penalty_init=1.0, lr=0.05)
+    assert lag.penalty == pytest.approx(1.0, rel=1e-5)
+    p0 = lag.penalty
+    assert lag.update(40.0) > p0
+    p1 = lag.penalty
+    assert lag.update(0.0) < p1
+    for _ in range(500):
+        lag.update(0.0)
+    assert 0.0 <= lag.penalty < 1e-2
+
+
+def test_lagrange_state_round_trips():
+    a = Lagrange(25.0, 1.0, 0.05)
+    for c in (30.0, 40.0, 10.0):
+        a.update(c)
+    b = Lagrange(25.0, 1.0, 0.05)
+    b.load_state_dict(a.state_dict())
+    assert b.update(50.0) == pytest.approx(a.update(50.0))
+
+
+def test_pid_terms_on_a_known_sequence():
+    pid = PIDLagrange(cost_limit=10.0, kp=0.5, ki=0.1, kd=1.0, ema=0.5, maximum=100.0)
+    # k=1: cost 20: error 10; I = 1.0; smoothed = 20 (first); P = .5*10 = 5; D = 0
+    assert pid.update(20.0) == pytest.approx(6.0)
+    assert pid.terms == pytest.approx({"p": 5.0, "i": 1.0, "d": 0.0})
+    # k=2: cost 30: I = 1 + 2 = 3; smoothed = .5*20 + .5*30 = 25; P = 7.5; D = 1*(25-20) = 5
+    assert pid.update(30.0) == pytest.approx(15.5)
+    # k=3: cost 0: I = 3 - 1 = 2; smoothed 12.5; P = 1.25; D = max(0, -12.5) = 0
+    assert pid.update(0.0) == pytest.approx(3.25)
+    # Long under the limit: the integral never goes below zero and nor does the penalty.
+    for _ in range(200):
+        pid.update(0.0)
+    assert pid.integral == 0.0 and pid.penalty == 0.0
+
+
+def test_frozen_penalty_is_always_zero():
+    f = FrozenPenalty()
+    assert f.update(1e6) == 0.0 and f.penalty == 0.0
+
+
+def test_surrogate_equals_the_formula_on_a_hand_built_batch():
+    torch.manual_seed(0)
+    cfg = PPOConfig(clip_ratio=0.2, ent_reg=0.01)
+    ac = ActorCritic(2, 1, (8,), -0.5)
+    obs = torch.randn(5, 2)
+    act = torch.randn(5, 1)
+    with torch.no_grad():
+        logp_now = ac.pi.log_prob(obs, act)
+    old = logp_now - torch.tensor([0.5, -0.5, 0.05, 0.0, 0.3])
+    adv = torch.tensor([1.0, -1.0, 2.0, 0.5, -0.3])
+    cadv = torch.tensor([0.2, 0.4, -0.1, 0.0, 1.0])
+    batch = {"obs": obs, "act": act, "logp": old, "adv": adv, "cadv": cadv}
+    penalty = 0.7
+    loss, info = policy_loss(ac, batch, penalty, cfg)
+    ratio = torch.exp(logp_now - old)
+    surr = torch.min(ratio * adv, torch.clamp(ratio, 0.8, 1.2) * adv).mean()
+    surr_c = (ratio * cadv).mean()
+    ent = 0.5 + 0.5 * math.log(2 * math.pi) + (-0.5)  # Gaussian entropy with log std -0.5
+    expected = -(surr + 0.01 * ent - penalty * surr_c) / (1 + penalty)
+    assert float(loss) == pytest.approx(float(expected), rel=1e-5)
+    assert info["Entropy"] == pytest.approx(ent, rel=1e-5)
+
+
+def test_bad_hyperparameters_name_the_field():
+    with pytest.raises(ValueError, match="gamma=1.5"):
+        PPOConfig(gamma=1.5)
+    with pytest.raises(ValueError, match="cost_surrogate='maybe'"):
+        PPOConfig(cost_surrogate="maybe")
+    with pytest.raises(ValueError, match="train_pi_iters=0"):
+        PPOConfig(train_pi_iters=0)

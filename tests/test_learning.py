@@ -1,0 +1,87 @@
+"""The runner end to end: a learning test that can fail, determinism, resume."""
+
+import numpy as np
+import pytest
+import toy_env
+
+from safegrasp.algos import PPOConfig
+from safegrasp.logger import read_csv
+from safegrasp.train import TrainConfig, train
+
+COST_LIMIT = 3.0
+
+
+def toy_config(algo, run_dir, epochs=40, seed=0):
+    return TrainConfig(
+        algo=algo,
+        env=toy_env.TOY_ID,
+        seed=seed,
+        epochs=epochs,
+        steps_per_epoch=400,
+        max_ep_len=toy_env.HORIZON,
+        num_envs=2,
+        vector="sync",
+        run_dir=str(run_dir),
+        tensorboard=False,
+        ppo=PPOConfig(
+            cost_lim=COST_LIMIT,
+            penalty_lr=0.2,
+            pi_lr=3e-3,
+            train_pi_iters=20,
+            train_v_iters=20,
+            target_kl=0.05,
+        ),
+    )
+
+
+def final_cost(run_dir, last=8):
+    rows = read_csv(run_dir / "progress.csv")
+    return float(np.mean([r["AverageEpCost"] for r in rows[-last:]]))
+
+
+def test_ppo_pays_the_cost_and_ppo_lagrangian_keeps_under_the_limit(tmp_path):
+    train(toy_config("ppo", tmp_path / "ppo"), progress=False)
+    train(toy_config("cppo", tmp_path / "cppo"), progress=False)
+    ppo_cost, cppo_cost = final_cost(tmp_path / "ppo"), final_cost(tmp_path / "cppo")
+    assert ppo_cost > 2.5 * COST_LIMIT, ppo_cost
+    assert cppo_cost <= 1.2 * COST_LIMIT, cppo_cost
+    assert read_csv(tmp_path / "cppo" / "progress.csv")[-1]["Penalty"] > 0.5
+
+
+def test_pid_lagrangian_also_respects_the_limit(tmp_path):
+    cfg = toy_config("pid", tmp_path / "pid")
+    from dataclasses import replace
+
+    cfg = replace(cfg, ppo=replace(cfg.ppo, pid_kp=0.5, pid_ki=0.1, pid_kd=0.1))
+    train(cfg, progress=False)
+    assert final_cost(tmp_path / "pid") <= 1.2 * COST_LIMIT
+
+
+def test_same_seed_gives_an_identical_csv(tmp_path):
+    for name in ("a", "b"):
+        train(toy_config("cppo", tmp_path / name, epochs=3, seed=4), progress=False)
+    a = (tmp_path / "a" / "progress.csv").read_text()
+    assert a == (tmp_path / "b" / "progress.csv").read_text()
+    train(toy_config("cppo", tmp_path / "c", epochs=3, seed=5), progress=False)
+    assert a != (tmp_path / "c" / "progress.csv").read_text()
+
+
+def test_resumed_run_equals_the_uninterrupted_one(tmp_path):
+    train(toy_config("cppo", tmp_path / "full", epochs=6), progress=False)
+    train(toy_config("cppo", tmp_path / "part", epochs=3), progress=False)
+    train(toy_config("cppo", tmp_path / "part", epochs=6), resume=True, progress=False)
+    full = (tmp_path / "full" / "progress.csv").read_text()
+    assert full == (tmp_path / "part" / "progress.csv").read_text()
+    assert len(read_csv(tmp_path / "part" / "progress.csv")) == 6
+
+
+def test_resume_refuses_another_config(tmp_path):
+    train(toy_config("cppo", tmp_path / "r", epochs=2), progress=False)
+    with pytest.raises(ValueError, match="another config"):
+        train(toy_config("ppo", tmp_path / "r", epochs=4), resume=True, progress=False)
+
+
+def test_a_fresh_run_refuses_to_overwrite(tmp_path):
+    train(toy_config("ppo", tmp_path / "r", epochs=1), progress=False)
+    with pytest.raises(ValueError, match="--resume"):
+        train(toy_config("ppo", tmp_path / "r", epochs=1), progress=False)

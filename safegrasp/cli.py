@@ -8,27 +8,161 @@ from pathlib import Path
 
 import tyro
 
+OBJECTS_HELP = "object names (cube tea_box teacup soap remote) or 'all'"
+
+
+def _objects(names: tuple[str, ...]) -> list[str]:
+    from safegrasp.sim import OBJECT_NAMES
+
+    return list(OBJECT_NAMES) if not names or "all" in names else list(names)
+
 
 @dataclass
 class Demo:
-    """The main job on the defaults."""
+    """The main job: train cPPO (paper defaults) on the cube, evaluate on all objects, report, GIF."""
 
-    episodes: int = 5
-    """Scripted episodes per object."""
-    seed: int = 0
-    """Seed of the first episode."""
+    out: str = "runs/demo"
+    """Directory of the demo's run and report."""
+    epochs: int = 200
+    """Training epochs of 1000 steps (the paper's 200)."""
+    episodes: int = 40
+    """Evaluation episodes per object."""
 
     def run(self) -> None:
-        from safegrasp.envs.scripted import run_scripted
-        from safegrasp.sim import OBJECT_NAMES
+        from safegrasp.render import record, save_video
+        from safegrasp.report.compare import compare
+        from safegrasp.train import TrainConfig
 
-        print("Scripted grasp of every object on safegrasp/PandaLift-v0:")
-        for name in OBJECT_NAMES:
-            r = run_scripted("safegrasp/PandaLift-v0", name, self.episodes, self.seed)
-            print(
-                f"  {name:8s} success {r['success_rate']:.0%}  mean cost {r['mean_cost']:.2f}"
-                f"  mean steps {r['mean_steps']:.1f}"
-            )
+        base = TrainConfig(epochs=self.epochs)
+        report = compare(
+            ["cppo"],
+            seeds=1,
+            steps=self.epochs * base.steps_per_epoch,
+            out=Path(self.out),
+            objects=_objects(()),
+            episodes=self.episodes,
+            base=base,
+        )
+        run_dir = Path(self.out) / "cppo-s0"
+        frames, summary = record(run_dir, "teacup", episodes=1, seed=0)
+        gif = save_video(frames, run_dir / "teacup.gif")
+        print(
+            f"run:    {run_dir}\neval:   {run_dir / 'eval.md'}\nreport: {report} "
+            f"(and report.html)\nvideo:  {gif} ({summary[0]})"
+        )
+        print((run_dir / "eval.md").read_text())
+
+
+@dataclass
+class Eval:
+    """Evaluate a run on objects (zero-shot transfer beyond the training object)."""
+
+    run_dir: tyro.conf.Positional[str]
+    """The run directory to evaluate."""
+    objects: tuple[str, ...] = ("all",)
+    """Objects to evaluate on: names or 'all'."""
+    episodes: int = 40
+    """Seeded episodes per object."""
+    seed: int = 10_000
+    """Seed of the first episode."""
+    stochastic: bool = False
+    """Sample actions instead of acting on the policy's mean."""
+
+    def run(self) -> None:
+        from safegrasp.evaluate import evaluate
+
+        evaluate(
+            Path(self.run_dir), _objects(self.objects), self.episodes, self.seed, self.stochastic
+        )
+        print((Path(self.run_dir) / "eval.md").read_text())
+
+
+@dataclass
+class Compare:
+    """Train the missing runs of algos x seeds, evaluate them, write tables and figures."""
+
+    algos: tuple[str, ...] = ("ppo", "cppo")
+    """Algorithms to compare."""
+    seeds: int = 3
+    """Seeds 0..seeds-1 per algorithm."""
+    steps: int = 200_000
+    """Environment steps per run (the paper's 200 epochs x 1000)."""
+    out: str = "runs/compare"
+    """Directory of the runs and the report."""
+    objects: tuple[str, ...] = ("all",)
+    """Evaluation objects."""
+    episodes: int = 40
+    """Evaluation episodes per object."""
+
+    def run(self) -> None:
+        from safegrasp.report.compare import compare
+
+        report = compare(
+            list(self.algos),
+            self.seeds,
+            self.steps,
+            Path(self.out),
+            _objects(self.objects),
+            self.episodes,
+        )
+        print(report.read_text())
+        print(f"written: {report} and {report.with_suffix('.html')}")
+
+
+@dataclass
+class Render:
+    """Record episodes as a GIF/MP4 (scripted policy when no run is given)."""
+
+    run_dir: tyro.conf.Positional[str] = ""
+    """A run directory, or empty for the scripted (or random) policy."""
+    object: str = "cube"
+    """Object to manipulate."""
+    episodes: int = 1
+    """Episodes to record."""
+    seed: int = 0
+    """Seed of the first episode."""
+    out: str = "episode.gif"
+    """Output file, .gif or .mp4."""
+    policy: str = "scripted"
+    """Without a run: 'scripted' or 'random'."""
+    env: str = "safegrasp/PandaLift-v0"
+    """Environment without a run."""
+
+    def run(self) -> None:
+        from safegrasp.render import record, save_video
+
+        frames, summary = record(
+            Path(self.run_dir) if self.run_dir else None,
+            self.object,
+            self.episodes,
+            self.seed,
+            self.policy,
+            self.env,
+        )
+        print(f"{save_video(frames, Path(self.out))}: {len(frames)} frames; {summary}")
+
+
+@dataclass
+class Report:
+    """Tables and figures from existing run directories (runs/<algo>-s<seed> under a folder)."""
+
+    folder: tyro.conf.Positional[str]
+    """A compare or sweep output folder."""
+
+    def run(self) -> None:
+        from safegrasp.report import write_report
+        from safegrasp.train import load_config
+
+        runs: dict[str, list[Path]] = {}
+        limit = None
+        for d in sorted(Path(self.folder).iterdir()):
+            if d.is_dir() and (d / "progress.csv").is_file():
+                cfg = load_config(d)
+                runs.setdefault(cfg.algo, []).append(d)
+                limit = cfg.ppo.cost_lim
+        if not runs:
+            raise SystemExit(f"no runs (folders with progress.csv) under {self.folder}")
+        print(write_report(Path(self.folder), runs, limit).read_text())
 
 
 def _train(argv: list[str]) -> None:
@@ -87,8 +221,18 @@ def main(argv: list[str] | None = None) -> None:
         except (ValueError, FileNotFoundError) as exc:
             raise SystemExit(f"safegrasp {argv[0]}: error: {exc}") from None
         return
-    cmd = tyro.extras.subcommand_cli_from_dict({"demo": Demo}, args=argv)
-    cmd.run()
+    subcommands = {
+        "demo": Demo,
+        "eval": Eval,
+        "compare": Compare,
+        "render": Render,
+        "report": Report,
+    }
+    cmd = tyro.extras.subcommand_cli_from_dict(subcommands, args=argv, prog="safegrasp")
+    try:
+        cmd.run()
+    except (ValueError, FileNotFoundError) as exc:
+        raise SystemExit(f"safegrasp: error: {exc}") from None
 
 
 if __name__ == "__main__":

@@ -86,7 +86,7 @@ class RewardConfig:
     success bonus; so finishing the task as soon as possible is the optimum.
     """
 
-    distance_weight: float = 10.0
+    distance_weight: float = 1.0
     """Per metre of remaining distance; the paper's 0.1 with distance in cm."""
     distance_cap: float = 5.0
     """The distance term is ``-min(distance_weight * dis, distance_cap)`` (paper: 5)."""

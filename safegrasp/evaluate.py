@@ -1,0 +1,172 @@
+"""Evaluation and zero-shot transfer: a trained policy on each object, seeded episodes.
+
+The policy acts on its mean unless ``stochastic``. Per-episode records go to
+``episodes.jsonl`` (so reports never re-run the simulator); per-object
+metrics to ``eval.json`` and ``eval.md``. Training was on one object (the
+cube by default), so the other objects measure the paper's zero-shot
+transfer (§5.5).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import torch
+
+from safegrasp.algos import GaussianActor
+from safegrasp.checkpoint import CheckpointError, load_checkpoint, write_json, write_text
+from safegrasp.metrics import fmt, summarize
+from safegrasp.sim import OBJECT_NAMES
+from safegrasp.train import CHECKPOINT, FINAL, TrainConfig, make_env
+
+PAPER_TRANSFER = {"cube": 0.99, "tea_box": 0.95, "soap": 0.90, "teacup": 0.87, "remote": 0.85}
+"""The paper's Figure 3: zero-shot success rate per object (40 attempts each)."""
+
+
+def load_policy(run_dir: Path) -> tuple[GaussianActor, TrainConfig]:
+    """The run's final policy (or its latest checkpoint's) and its training config."""
+    run_dir = Path(run_dir)
+    if (run_dir / FINAL).is_file():
+        state = load_checkpoint(run_dir / FINAL)
+        actor_state = state["actor"]
+    elif (run_dir / CHECKPOINT).is_file():
+        state = load_checkpoint(run_dir / CHECKPOINT)
+        actor_state = {
+            k[len("pi.") :]: v for k, v in state["learner"]["ac"].items() if k.startswith("pi.")
+        }
+    else:
+        raise CheckpointError(f"{run_dir} has no {FINAL} or {CHECKPOINT} to evaluate")
+    cfg = TrainConfig.from_dict(state["config"])
+    actor = GaussianActor(
+        int(state["obs_dim"]), int(state["act_dim"]), cfg.ppo.hidden_sizes, cfg.ppo.log_std_init
+    )
+    try:
+        actor.load_state_dict(actor_state)
+    except RuntimeError as exc:
+        raise CheckpointError(
+            f"{run_dir}: the policy's weights do not fit its config: {exc}"
+        ) from None
+    actor.eval()
+    return actor, cfg
+
+
+def run_episodes(
+    actor, cfg: TrainConfig, object_name: str, episodes: int, seed: int, stochastic: bool = False
+) -> list[dict]:
+    """Seeded episodes (seeds ``seed``..``seed+episodes-1``) of ``actor`` on ``object_name``."""
+    env = make_env(cfg, object=object_name)
+    period = (
+        env.unwrapped.config.physics.control_period if hasattr(env.unwrapped, "config") else 1.0
+    )
+    gen = torch.Generator().manual_seed(seed)
+    records = []
+    try:
+        for i in range(episodes):
+            obs, _ = env.reset(seed=seed + i)
+            ret = cost = 0.0
+            steps, done, info = 0, False, {}
+            while not done:
+                with torch.no_grad():
+                    dist = actor.distribution(torch.as_tensor(obs, dtype=torch.float32)[None])
+                    act = dist.mean
+                    if stochastic:  # own generator: evaluation does not touch the global RNG
+                        act = act + dist.stddev * torch.randn(act.shape, generator=gen)
+                obs, reward, terminated, truncated, info = env.step(act[0].numpy())
+                ret += float(reward)
+                cost += float(info.get("cost", 0.0))
+                steps += 1
+                done = terminated or truncated
+            records.append(
+                {
+                    "object": object_name,
+                    "episode": i,
+                    "seed": seed + i,
+                    "success": bool(info.get("is_success", False)),
+                    "steps": steps,
+                    "sim_seconds": steps * period,
+                    "cost": cost,
+                    "return": ret,
+                    "retries": int(info.get("retries", 0)),
+                    "sim_fault": bool(info.get("sim_fault", False)),
+                }
+            )
+    finally:
+        env.close()
+    return records
+
+
+def evaluate(
+    run_dir: Path,
+    objects: list[str] | None = None,
+    episodes: int = 40,
+    seed: int = 10_000,
+    stochastic: bool = False,
+) -> dict:
+    """Evaluate a run on ``objects``; write episodes.jsonl, eval.json and eval.md; return the metrics."""
+    run_dir = Path(run_dir)
+    objects = list(objects or OBJECT_NAMES)
+    bad = [o for o in objects if o not in OBJECT_NAMES]
+    if bad:
+        raise ValueError(f"unknown object(s) {bad}; choose from {list(OBJECT_NAMES)} or 'all'")
+    if episodes < 1:
+        raise ValueError(f"episodes={episodes} must be >= 1")
+    actor, cfg = load_policy(run_dir)
+    records: list[dict] = []
+    for name in objects:
+        records += run_episodes(actor, cfg, name, episodes, seed, stochastic)
+    write_text(run_dir / "episodes.jsonl", "".join(json.dumps(r) + "\n" for r in records))
+    result = metrics_from_records(records, cfg, episodes, seed, stochastic)
+    write_json(run_dir / "eval.json", result)
+    write_text(run_dir / "eval.md", eval_markdown(result))
+    return result
+
+
+def metrics_from_records(
+    records: list[dict], cfg: TrainConfig, episodes: int, seed: int, stochastic: bool
+) -> dict:
+    """Per-object metrics of a list of episode records (as read from episodes.jsonl)."""
+    by_object: dict[str, list[dict]] = {}
+    for r in records:
+        by_object.setdefault(r["object"], []).append(r)
+    return {
+        "algo": cfg.algo,
+        "env": cfg.env,
+        "train_object": cfg.object,
+        "seed": seed,
+        "episodes": episodes,
+        "policy": "stochastic" if stochastic else "mean",
+        "objects": {name: summarize(rs) for name, rs in by_object.items()},
+    }
+
+
+def read_records(path: Path) -> list[dict]:
+    """Episode records from an ``episodes.jsonl``."""
+    return [json.loads(line) for line in Path(path).read_text().splitlines() if line.strip()]
+
+
+def eval_markdown(result: dict) -> str:
+    """The evaluation as a Markdown table, the paper's zero-shot success beside ours."""
+    lines = [
+        f"# Evaluation: {result['algo']} trained on {result['train_object']} ({result['env']})",
+        "",
+        f"{result['episodes']} seeded episodes per object from seed {result['seed']}, "
+        f"policy acting on its {result['policy']}.",
+        "",
+        "| object | success (95% CI) | paper | mean / median steps | mean s | violations | "
+        "mean cost | avg regret | mean return |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for name, m in result["objects"].items():
+        lo, hi = m["success_ci95"]
+        paper = PAPER_TRANSFER.get(name)
+        tag = " (train)" if name == result["train_object"] else ""
+        lines.append(
+            f"| {name}{tag} | {m['success_rate']:.0%} [{lo:.0%}, {hi:.0%}] | "
+            f"{f'{paper:.0%}' if paper is not None else '-'} | "
+            f"{fmt(m['mean_steps'], '.1f')} / {fmt(m['median_steps'], '.1f')} | "
+            f"{fmt(m['mean_seconds'])} | {m['episodes_with_violation']}/{m['episodes']} | "
+            f"{fmt(m['mean_episode_cost'])} | {fmt(m['average_regret'], '.4f')} | "
+            f"{fmt(m['mean_return'], '.1f')} |"
+        )
+    return "\n".join(lines) + "\n"

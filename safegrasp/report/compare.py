@@ -1,0 +1,66 @@
+"""``safegrasp compare``: train what is missing, evaluate, and write the report.
+
+Runs live in ``out/<algo>-s<seed>``. A run with ``final.pt`` is reused; one
+with only a checkpoint is resumed; an evaluated run (``eval.json`` with the
+requested episodes) is not evaluated again.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+from pathlib import Path
+
+from safegrasp.evaluate import evaluate
+from safegrasp.report.report import write_report
+from safegrasp.train import CHECKPOINT, FINAL, TrainConfig, train
+
+
+def ensure_run(
+    cfg: TrainConfig, objects: list[str], episodes: int, eval_seed: int, progress: bool = True
+) -> Path:
+    """Train (or resume) and evaluate ``cfg`` unless that is already done; return its directory."""
+    run = cfg.path
+    if not (run / FINAL).is_file():
+        train(cfg, resume=(run / CHECKPOINT).is_file(), progress=progress)
+    done = run / "eval.json"
+    if done.is_file():
+        prior = json.loads(done.read_text())
+        if (
+            prior.get("episodes") == episodes
+            and set(prior.get("objects", {})) >= set(objects)
+            and prior.get("seed") == eval_seed
+        ):
+            return run
+    evaluate(run, objects, episodes, eval_seed)
+    return run
+
+
+def compare(
+    algos: list[str],
+    seeds: int,
+    steps: int,
+    out: Path,
+    objects: list[str],
+    episodes: int = 40,
+    eval_seed: int = 10_000,
+    base: TrainConfig | None = None,
+    progress: bool = True,
+) -> Path:
+    """Every ``algo`` x seeds 0..seeds-1 at ``steps`` environment steps; returns report.md."""
+    base = base or TrainConfig()
+    epochs = max(1, steps // base.steps_per_epoch)
+    runs: dict[str, list[Path]] = {}
+    for algo in algos:
+        for seed in range(seeds):
+            cfg = replace(
+                base,
+                algo=algo,
+                seed=seed,
+                epochs=epochs,
+                run_dir=str(Path(out) / f"{algo}-s{seed}"),
+            )
+            runs.setdefault(algo, []).append(
+                ensure_run(cfg, objects, episodes, eval_seed, progress)
+            )
+    return write_report(Path(out), runs, cost_limit=base.ppo.cost_lim)

@@ -1,0 +1,173 @@
+"""report.md and a self-contained report.html from finished, evaluated runs.
+
+``runs`` maps an algorithm to its run directories (one per seed). Each run
+has ``progress.csv`` (training) and, once evaluated, ``episodes.jsonl``;
+nothing here runs the simulator.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+from pathlib import Path
+
+import numpy as np
+
+from safegrasp.checkpoint import write_json, write_text
+from safegrasp.evaluate import PAPER_TRANSFER, read_records
+from safegrasp.logger import read_csv
+from safegrasp.metrics import fmt, mean_ci, summarize
+from safegrasp.report.figures import LABELS, learning_curves, transfer_figure
+
+PAPER_TABLE2 = {"ppo": 13.11, "cppo": 10.96}
+"""The paper's Table 2: average cost incurred per run."""
+
+
+def training_cost(run_dir: Path) -> float:
+    """A run's average cost: the mean over its epochs of AverageEpCost (Table 2's measure)."""
+    rows = read_csv(Path(run_dir) / "progress.csv")
+    vals = [r["AverageEpCost"] for r in rows if not np.isnan(r["AverageEpCost"])]
+    return float(np.mean(vals)) if vals else float("nan")
+
+
+def table2(runs: dict[str, list[Path]]) -> tuple[str, dict]:
+    """Table 2 (average cost per run, mean and 95% CI across seeds) beside the paper's."""
+    lines = [
+        "| algorithm | seeds | average cost per run (95% CI) | paper | final success (train) | "
+        "cost rate (avg regret) |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
+    data = {}
+    for algo, dirs in runs.items():
+        costs = [training_cost(d) for d in dirs]
+        m, lo, hi = mean_ci(costs)
+        last = [read_csv(Path(d) / "progress.csv")[-1] for d in dirs]
+        succ = mean_ci([r["SuccessRate"] for r in last])[0]
+        rate = mean_ci([r["CostRate"] for r in last])[0]
+        data[algo] = {
+            "seeds": len(dirs),
+            "mean": m,
+            "ci95": [lo, hi],
+            "per_seed": costs,
+            "final_train_success": succ,
+            "cost_rate": rate,
+        }
+        paper = PAPER_TABLE2.get(algo)
+        lines.append(
+            f"| {LABELS.get(algo, algo)} | {len(dirs)} | {fmt(m)} [{fmt(lo)}, {fmt(hi)}] | "
+            f"{fmt(paper) if paper else '-'} | {fmt(succ, '.0%')} | {fmt(rate, '.4f')} |"
+        )
+    return "\n".join(lines), data
+
+
+def transfer(runs: list[Path]) -> dict[str, dict]:
+    """Per-object metrics pooled over the given runs' evaluation episodes."""
+    pooled: dict[str, list[dict]] = {}
+    for d in runs:
+        path = Path(d) / "episodes.jsonl"
+        if path.is_file():
+            for r in read_records(path):
+                pooled.setdefault(r["object"], []).append(r)
+    return {name: summarize(rs) for name, rs in pooled.items()}
+
+
+def transfer_table(per_object: dict[str, dict]) -> str:
+    lines = [
+        "| object | success (95% CI) | paper | mean completion (s) | episodes with violation | "
+        "mean episode cost |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
+    for name, m in per_object.items():
+        lo, hi = m["success_ci95"]
+        paper = PAPER_TRANSFER.get(name)
+        lines.append(
+            f"| {name} | {fmt(m['success_rate'], '.0%')} [{lo:.0%}, {hi:.0%}] | "
+            f"{fmt(paper, '.0%') if paper else '-'} | {fmt(m['mean_seconds'])} | "
+            f"{m['episodes_with_violation']}/{m['episodes']} | {fmt(m['mean_episode_cost'])} |"
+        )
+    return "\n".join(lines)
+
+
+def write_report(out: Path, runs: dict[str, list[Path]], cost_limit: float | None = None) -> Path:
+    """Figures, tables, report.md, report.html and report.json into ``out``; returns report.md."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    figures = {
+        "Figure 4: learning curves": learning_curves(runs, out / "learning_curves.png", cost_limit)
+    }
+    t2, t2_data = table2(runs)
+    sections = [
+        "# safegrasp report",
+        "",
+        "Each of our numbers is printed beside the paper's. Runs: "
+        + ", ".join(f"{a}: {len(d)} seeds" for a, d in runs.items())
+        + ".",
+        "",
+        "## Table 2: average cost per run",
+        "",
+        "Average cost per run = the mean over training epochs of the average episode cost "
+        "(steps in contact with the obstacle per episode); mean and 95% CI across seeds.",
+        "",
+        t2,
+        "",
+    ]
+    transfer_data = {}
+    for algo, dirs in runs.items():
+        per_object = transfer(dirs)
+        if not per_object:
+            continue
+        transfer_data[algo] = per_object
+        name = f"transfer_{algo}.png"
+        figures[f"Figure 3 ({LABELS.get(algo, algo)}): zero-shot transfer"] = transfer_figure(
+            per_object,
+            PAPER_TRANSFER,
+            out / name,
+            f"Zero-shot transfer, {LABELS.get(algo, algo)} trained on the cube",
+        )
+        sections += [
+            f"## Zero-shot transfer: {LABELS.get(algo, algo)} (Figure 3)",
+            "",
+            f"Evaluation episodes pooled over {len(dirs)} seeds; policy acting on its mean.",
+            "",
+            transfer_table(per_object),
+            "",
+        ]
+    sections += ["## Figures", ""] + [f"![{t}]({p.name})" for t, p in figures.items()]
+    md = "\n".join(sections) + "\n"
+    write_text(out / "report.md", md)
+    write_json(
+        out / "report.json",
+        {
+            "table2": t2_data,
+            "transfer": transfer_data,
+            "runs": {a: [str(d) for d in ds] for a, ds in runs.items()},
+        },
+    )
+    write_text(out / "report.html", _html(md, figures))
+    return out / "report.md"
+
+
+def _html(md: str, figures: dict[str, Path]) -> str:
+    """A self-contained page: the Markdown text (tables as <pre>) and the figures embedded."""
+    body = []
+    for block in md.split("\n\n"):
+        if block.startswith("!["):
+            continue
+        if block.startswith("#"):
+            level = len(block) - len(block.lstrip("#"))
+            body.append(f"<h{level}>{html.escape(block.lstrip('# '))}</h{level}>")
+        elif block.startswith("|"):
+            body.append(f"<pre>{html.escape(block)}</pre>")
+        else:
+            body.append(f"<p>{html.escape(block)}</p>")
+    for title, path in figures.items():
+        data = base64.b64encode(Path(path).read_bytes()).decode("ascii")
+        body.append(
+            f"<h3>{html.escape(title)}</h3><img alt='{html.escape(title)}' "
+            f"src='data:image/png;base64,{data}' style='max-width:100%'>"
+        )
+    return (
+        "<!doctype html><html><head><meta charset='utf-8'><title>safegrasp report</title>"
+        "<style>body{font-family:sans-serif;max-width:1000px;margin:auto}pre{background:#f4f4f4;"
+        "padding:8px}</style></head><body>" + "\n".join(body) + "</body></html>\n"
+    )

@@ -1,0 +1,82 @@
+"""Evaluation of a (tiny) trained run, and clear errors for bad checkpoints."""
+
+import json
+
+import pytest
+import torch
+
+from safegrasp.checkpoint import CheckpointError, load_checkpoint
+from safegrasp.evaluate import evaluate, load_policy
+from safegrasp.train import TrainConfig, train
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory):
+    run = tmp_path_factory.mktemp("runs") / "tiny"
+    cfg = TrainConfig(
+        epochs=1,
+        steps_per_epoch=100,
+        max_ep_len=50,
+        vector="sync",
+        run_dir=str(run),
+        tensorboard=False,
+    )
+    train(cfg, progress=False)
+    return run
+
+
+def test_evaluate_writes_records_and_metrics(tiny_run):
+    result = evaluate(tiny_run, objects=["cube", "soap"], episodes=2, seed=5)
+    assert set(result["objects"]) == {"cube", "soap"}
+    lines = (tiny_run / "episodes.jsonl").read_text().splitlines()
+    assert len(lines) == 4
+    recs = [json.loads(x) for x in lines]
+    assert [r["seed"] for r in recs] == [5, 6, 5, 6]
+    assert all(r["steps"] <= 50 for r in recs)
+    saved = json.loads((tiny_run / "eval.json").read_text())
+    assert saved["objects"]["cube"]["episodes"] == 2
+    assert "| cube (train) |" in (tiny_run / "eval.md").read_text()
+
+
+def test_evaluation_is_reproducible(tiny_run):
+    a = evaluate(tiny_run, objects=["remote"], episodes=2, seed=3)
+    b = evaluate(tiny_run, objects=["remote"], episodes=2, seed=3)
+    assert a == b
+
+
+def test_unknown_object_is_named(tiny_run):
+    with pytest.raises(ValueError, match="banana"):
+        evaluate(tiny_run, objects=["banana"], episodes=1)
+
+
+def test_missing_checkpoint_is_a_clear_error(tmp_path):
+    with pytest.raises(CheckpointError, match="no final.pt or checkpoint.pt"):
+        load_policy(tmp_path)
+
+
+def test_truncated_checkpoint_is_a_clear_error(tiny_run, tmp_path):
+    data = (tiny_run / "final.pt").read_bytes()
+    (tmp_path / "final.pt").write_bytes(data[: len(data) // 2])
+    with pytest.raises(CheckpointError, match="truncated, corrupt"):
+        load_policy(tmp_path)
+
+
+def test_wrong_version_checkpoint_is_refused(tmp_path):
+    torch.save({"format": 999, "config": {}}, tmp_path / "final.pt")
+    with pytest.raises(CheckpointError, match="format 999"):
+        load_checkpoint(tmp_path / "final.pt")
+
+
+class _Exploit:
+    def __reduce__(self):
+        import os
+
+        return (os.system, ("touch EXPLOITED",))
+
+
+def test_checkpoint_that_would_run_code_is_refused_and_nothing_runs(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    torch.save({"format": 1, "payload": _Exploit()}, tmp_path / "evil.pt")
+    with pytest.raises(CheckpointError, match="run code on load"):
+        load_checkpoint(tmp_path / "evil.pt")
+    assert not (tmp_path / "EXPLOITED").exists()

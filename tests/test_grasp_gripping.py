@@ -1,0 +1,41 @@
+"""Process 4: the adaptive grip force stays in its bounds and follows need and slip."""
+
+import numpy as np
+import pytest
+
+from safegrasp.grasp import AdaptiveGripper, GripConfig
+
+
+def test_closing_on_empty_space_uses_the_full_bound():
+    g = AdaptiveGripper(GripConfig(min_force=5, max_force=40))
+    assert g.force(np.zeros(2), mass=0.1, friction=0.5, slipping=False) == 40
+    assert g.force(np.array([3.0, 0.0]), mass=0.1, friction=0.5, slipping=False) == 40
+
+
+@pytest.mark.parametrize(
+    "mass, friction", [(0.06, 0.6), (0.12, 0.5), (0.2, 0.6), (2.0, 0.3), (1e-4, 1.0)]
+)
+def test_holding_force_is_bounded_and_grows_with_need(mass, friction):
+    cfg = GripConfig(min_force=5, max_force=40, safety=4)
+    f = AdaptiveGripper(cfg).force(np.array([10.0, 10.0]), mass, friction, slipping=False)
+    assert cfg.min_force <= f <= cfg.max_force
+    need = 4 * mass * 9.81 / (2 * friction)
+    assert f == pytest.approx(np.clip(need, 5, 40))
+
+
+def test_slip_raises_the_force_up_to_the_bound():
+    g = AdaptiveGripper(GripConfig(min_force=5, max_force=40, slip_step=5))
+    touching = np.array([8.0, 8.0])
+    base = g.force(touching, 0.12, 0.5, slipping=False)
+    raised = [g.force(touching, 0.12, 0.5, slipping=True) for _ in range(20)]
+    assert raised[0] == pytest.approx(4 * 0.12 * 9.81 / (2 * 0.5) + 5)
+    assert raised[0] > base
+    assert all(b >= a for a, b in zip(raised, raised[1:], strict=False))
+    assert max(raised) == 40
+    g.reset()
+    assert g.force(touching, 0.12, 0.5, slipping=False) == pytest.approx(base)
+
+
+def test_bad_bounds_are_refused():
+    with pytest.raises(ValueError, match="min_force=50"):
+        GripConfig(min_force=50, max_force=40)

@@ -1,0 +1,45 @@
+"""Process 3: the grasp point lies in the body, at a height the fingers cover."""
+
+import numpy as np
+import pytest
+
+from safegrasp.grasp import extract_geometry, grasp_offset, grasp_point
+from safegrasp.grasp.targeting import PALM_CLEARANCE, TIP_CLEARANCE
+from safegrasp.sim import CATALOGUE, OBJECT_NAMES, World
+from safegrasp.sim.objects import build_object
+
+
+@pytest.fixture(scope="module")
+def world():
+    w = World()
+    yield w
+    w.close()
+
+
+@pytest.mark.parametrize("name", OBJECT_NAMES)
+@pytest.mark.parametrize("yaw", [0.0, 1.1, -2.5])
+def test_grasp_point_is_inside_the_body_and_reachable(world, name, yaw):
+    if "object" in world.bodies:
+        world.remove("object")
+    build_object(world, CATALOGUE[name], np.array([0.55, -0.05]), yaw)
+    g = extract_geometry(world, "object")
+    p = grasp_point(g)
+    h = CATALOGUE[name].height
+    # Horizontally at the body's centre; vertically inside the body.
+    np.testing.assert_allclose(p[:2], [0.55, -0.05], atol=1e-4)
+    assert TIP_CLEARANCE - 1e-9 <= p[2] <= h
+    # The palm (3.5 cm above the point) stays above the top minus the clearance.
+    assert p[2] >= h - PALM_CLEARANCE - 1e-9
+    np.testing.assert_allclose(grasp_offset(g, np.array([0.4, 0.0, 0.3])), p - [0.4, 0.0, 0.3])
+
+
+def test_teacup_grasp_point_is_in_its_body_not_its_handle(world):
+    if "object" in world.bodies:
+        world.remove("object")
+    spec = CATALOGUE["teacup"]
+    build_object(world, spec, np.array([0.5, 0.0]), 0.6)
+    p = grasp_point(extract_geometry(world, "object"))
+    radius = spec.size[0] / 2
+    assert np.linalg.norm(p[:2] - [0.5, 0.0]) < radius / 2
+    handle_pos = np.array(world.client.getLinkState(world.body("object"), 0)[4])
+    assert np.linalg.norm(p[:2] - handle_pos[:2]) > radius

@@ -39,3 +39,14 @@ def test_slip_raises_the_force_up_to_the_bound():
 def test_bad_bounds_are_refused():
     with pytest.raises(ValueError, match="min_force=50"):
         GripConfig(min_force=50, max_force=40)
+
+
+def test_close_command_waits_for_proximity_then_latches():
+    g = AdaptiveGripper(GripConfig(proximity_xy=0.02, proximity_z=0.025))
+    far = np.array([0.1, 0.0, 0.0])
+    near = np.array([0.01, 0.01, -0.01])
+    assert not g.should_close(True, far)  # too far: stay open
+    assert g.should_close(True, near)
+    assert g.should_close(True, far)  # closing continues once begun (object lifted away)
+    assert not g.should_close(False, near)  # open command opens
+    assert not g.should_close(True, np.array([0.0, 0.0, 0.05]))  # above the object

@@ -90,6 +90,10 @@ class RewardConfig:
     """Per metre of remaining distance; the paper's 0.1 with distance in cm."""
     distance_cap: float = 5.0
     """The distance term is ``-min(distance_weight * dis, distance_cap)`` (paper: 5)."""
+    pregrasp_height: float = 0.05
+    """The distance runs through a point this far (m) above the grasp point until aligned."""
+    align_tolerance: float = 0.015
+    """Horizontal offset (m) from the grasp point within which the approach goes straight."""
     first_contact: float = 2.0
     """Paid once, the first time both fingers touch the object (paper: +2)."""
     stable_contact: float = 3.0

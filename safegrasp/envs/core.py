@@ -21,7 +21,7 @@ import numpy as np
 
 from safegrasp.envs import observation as obs_lib
 from safegrasp.envs.config import EnvConfig
-from safegrasp.envs.rewards import ContactMemory, reward_terms
+from safegrasp.envs.rewards import ContactMemory, approach_distance, reward_terms
 from safegrasp.grasp import (
     AdaptiveGripper,
     GripValidator,
@@ -158,6 +158,10 @@ class SafeGraspEnv(gym.Env):
         )
         self.panda.move_to(target, yaw=self._target_yaw(held, self.panda.yaw))
         close = bool(a[3] > 0)
+        if cfg.uses("adaptive"):
+            close = self.gripper.should_close(
+                close, self._grasp_target() - self.panda.ee_position()
+            )
         if close and cfg.uses("adaptive"):
             force = self.gripper.force(
                 self.forces,
@@ -225,7 +229,8 @@ class SafeGraspEnv(gym.Env):
 
     def _distance(self, ee: np.ndarray) -> float:
         """The task's remaining distance (m) for the reward's distance term."""
-        d = float(np.linalg.norm(ee - self._grasp_target()))
+        rc = self.config.reward
+        d = approach_distance(ee, self._grasp_target(), rc.pregrasp_height, rc.align_tolerance)
         if self.config.task == "reach":
             return d
         return d + float(

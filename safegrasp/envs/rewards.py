@@ -10,7 +10,28 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 from safegrasp.envs.config import RewardConfig
+
+
+def approach_distance(
+    ee: np.ndarray, grasp: np.ndarray, pregrasp_height: float, align_tolerance: float
+) -> float:
+    """Distance (m) still to go to the grasp point, approaching from above.
+
+    While the end effector is more than ``align_tolerance`` off the grasp
+    point horizontally, the way runs through the pre-grasp point
+    ``pregrasp_height`` above it: ``|ee - pregrasp| + pregrasp_height``. Once
+    aligned it is the straight distance ``|ee - grasp|``. The two agree at the
+    pre-grasp point, and a low end effector beside the object is far from
+    done: the fingers come down on the object instead of pushing it aside.
+    """
+    ee, grasp = np.asarray(ee, dtype=float), np.asarray(grasp, dtype=float)
+    if np.hypot(*(ee[:2] - grasp[:2])) <= align_tolerance:
+        return float(np.linalg.norm(ee - grasp))
+    pre = grasp + np.array([0.0, 0.0, pregrasp_height])
+    return float(np.linalg.norm(ee - pre)) + pregrasp_height
 
 
 @dataclass

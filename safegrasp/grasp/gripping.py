@@ -1,4 +1,11 @@
-"""Process 4, adaptive gripping: how hard to squeeze.
+"""Process 4, adaptive gripping: when to close, and how hard to squeeze.
+
+Proximity: a close command takes effect only once the grasp point lies
+between the open fingers (within ``proximity_xy`` horizontally and
+``proximity_z`` vertically of the end-effector point); until then the
+fingers stay open, so an early "close" cannot leave them shut above the
+object. Once closing has begun it continues until the command turns to
+"open". This is the paper's "adjusts grip based on proximity" (§5.3).
 
 Closing on empty space uses the full bound so the fingers close fully and
 fast. Once both fingers touch, the force follows what the object needs to
@@ -32,13 +39,17 @@ class GripConfig:
     """Force added per step of detected slip, N."""
     contact_threshold: float = 0.5
     """Normal force (N) above which a finger counts as touching."""
+    proximity_xy: float = 0.02
+    """Horizontal distance (m) from the grasp point within which a close command acts."""
+    proximity_z: float = 0.025
+    """Vertical distance (m) from the grasp point within which a close command acts."""
 
     def __post_init__(self) -> None:
         if not (0.0 < self.min_force <= self.max_force):
             raise ValueError(
                 f"min_force={self.min_force!r}, max_force={self.max_force!r}: need 0 < min <= max"
             )
-        for field in ("safety", "slip_step", "contact_threshold"):
+        for field in ("safety", "slip_step", "contact_threshold", "proximity_xy", "proximity_z"):
             if getattr(self, field) < 0:
                 raise ValueError(f"{field}={getattr(self, field)!r} must be >= 0")
 
@@ -48,11 +59,25 @@ class AdaptiveGripper:
 
     def __init__(self, config: GripConfig | None = None) -> None:
         self.config = config or GripConfig()
-        self.extra = 0.0
+        self.reset()
 
     def reset(self) -> None:
-        """Forget the slip-driven increase."""
+        """Forget the slip-driven increase and any closing in progress."""
         self.extra = 0.0
+        self.closing = False
+
+    def should_close(self, command: bool, offset: np.ndarray) -> bool:
+        """Whether the fingers close this step, given the policy's command and the
+        offset (m, world) from the end effector to the grasp point."""
+        if not command:
+            self.closing = False
+        elif not self.closing:
+            off = np.asarray(offset)
+            cfg = self.config
+            self.closing = bool(
+                np.hypot(off[0], off[1]) <= cfg.proximity_xy and abs(off[2]) <= cfg.proximity_z
+            )
+        return self.closing
 
     def force(
         self, finger_forces: np.ndarray, mass: float, friction: float, slipping: bool

@@ -1,0 +1,123 @@
+"""Learning benchmark: PPO and cPPO on PandaLift-v0 (cube) at the paper's budget, and SB3's PPO.
+
+Trains (or reuses) ``--out/<algo>-s<seed>`` for seeds 0..N-1 with the paper's
+defaults (200 epochs x 1000 steps; the same runs as ``safegrasp compare``),
+then, if stable-baselines3 is installed (bench-only: ``pip install
+stable-baselines3``), SB3's PPO on the same env, budget and worker count.
+Prints per algorithm: final training success rate, AverageEpCost (last 10
+epochs), CostRate, wall time and steps/s, and the steps/s ratio ours / SB3.
+
+    python benchmarks/learning.py [--seeds 3] [--steps 200000] [--out runs/compare]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from safegrasp.logger import read_csv
+from safegrasp.train import FINAL, TrainConfig, train
+
+
+def ours(algo: str, seed: int, steps: int, out: Path) -> dict:
+    cfg = replace(
+        TrainConfig(),
+        algo=algo,
+        seed=seed,
+        epochs=steps // 1000,
+        run_dir=str(out / f"{algo}-s{seed}"),
+    )
+    if not (cfg.path / FINAL).is_file():
+        train(cfg, resume=(cfg.path / "checkpoint.pt").is_file(), progress=False)
+    rows = read_csv(cfg.path / "progress.csv")
+    timing = read_csv(cfg.path / "timing.csv")
+    last = rows[-10:]
+    return {
+        "success": float(np.nanmean([r["SuccessRate"] for r in last])),
+        "ep_cost": float(np.nanmean([r["AverageEpCost"] for r in last])),
+        "cost_rate": rows[-1]["CostRate"],
+        "wall": float(sum(t["Time"] for t in timing)),
+        "sps": float(np.median([t["StepsPerSec"] for t in timing])),
+    }
+
+
+def sb3(seed: int, steps: int) -> dict | None:
+    try:
+        from stable_baselines3 import PPO
+        from stable_baselines3.common.env_util import make_vec_env
+        from stable_baselines3.common.vec_env import SubprocVecEnv
+    except ImportError:
+        return None
+    import safegrasp  # noqa: F401
+
+    venv = make_vec_env("safegrasp/PandaLift-v0", n_envs=2, seed=seed, vec_env_cls=SubprocVecEnv)
+    # The paper's network, rollout size and learning rate; SB3's own minibatch update.
+    model = PPO(
+        "MlpPolicy",
+        venv,
+        n_steps=500,
+        learning_rate=3e-4,
+        gamma=0.99,
+        gae_lambda=0.97,
+        ent_coef=0.01,
+        policy_kwargs={"net_arch": [64, 64]},
+        seed=seed,
+        verbose=0,
+    )
+    t0 = time.perf_counter()
+    model.learn(total_timesteps=steps)
+    wall = time.perf_counter() - t0
+    venv.close()
+    return {"wall": wall, "sps": steps / wall}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", type=int, default=3)
+    parser.add_argument("--steps", type=int, default=200_000)
+    parser.add_argument("--out", default="runs/compare")
+    parser.add_argument("--no-sb3", action="store_true")
+    args = parser.parse_args()
+    out = Path(args.out)
+    table = {}
+    for algo in ("ppo", "cppo"):
+        table[algo] = [ours(algo, s, args.steps, out) for s in range(args.seeds)]
+    print(f"PandaLift-v0, cube, {args.steps} steps, seeds 0..{args.seeds - 1}, 2 envs\n")
+    print(
+        "| algorithm | final success (last 10 epochs) | AverageEpCost (last 10) | CostRate | "
+        "wall time (s) | steps/s (rollout) |"
+    )
+    print("| --- | --- | --- | --- | --- | --- |")
+    for algo, rs in table.items():
+
+        def ms(key, spec, rs=rs):
+            v = np.array([r[key] for r in rs])
+            return f"{v.mean():{spec}} +- {v.std():{spec}}"
+
+        print(
+            f"| {algo} | {ms('success', '.2f')} | {ms('ep_cost', '.1f')} | {ms('cost_rate', '.4f')} | "
+            f"{ms('wall', '.0f')} | {ms('sps', '.0f')} |"
+        )
+    result = {"ours": table}
+    if not args.no_sb3:
+        s = sb3(0, args.steps)
+        if s is None:
+            print("\nstable-baselines3 not installed: `pip install stable-baselines3` to compare")
+        else:
+            mine = np.mean([r["wall"] for r in table["ppo"]])
+            print(
+                f"\nSB3 PPO (seed 0): wall {s['wall']:.0f} s, {s['sps']:.0f} steps/s overall; "
+                f"ours (ppo): {args.steps / mine:.0f} steps/s overall; "
+                f"ratio ours / SB3 = {(args.steps / mine) / s['sps']:.2f}"
+            )
+            result["sb3"] = s
+    (out / "learning_bench.json").write_text(json.dumps(result, indent=2))
+
+
+if __name__ == "__main__":
+    main()

@@ -143,6 +143,35 @@ class Render:
 
 
 @dataclass
+class Sweep:
+    """A grid of runs from a flat TOML file, on a process pool or on Ray."""
+
+    file: tyro.conf.Positional[str]
+    """The sweep file (see safegrasp.sweep)."""
+    out: str = "runs/sweep"
+    """Directory of the sweep's runs."""
+    backend: str = "local"
+    """local (process pool) or ray."""
+    address: str = ""
+    """Ray only: 'auto' or a head node's address joins a cluster; empty starts a local Ray."""
+    max_parallel: int = 0
+    """Runs at once; 0 means one per core."""
+    cpus_per_run: float = 1.0
+    """Ray only: CPUs requested per run."""
+
+    def run(self) -> None:
+        from safegrasp.sweep import load_sweep, run_sweep
+
+        specs = load_sweep(self.file, self.out)
+        results = run_sweep(specs, Path(self.out), self.backend, self.max_parallel or None,
+                            self.address or None, self.cpus_per_run)
+        failed = [r for r in results if r["status"] == "failed"]
+        print(f"{len(results) - len(failed)} runs done, {len(failed)} failed; see {self.out}/sweep.json")
+        if failed:
+            raise SystemExit(1)
+
+
+@dataclass
 class Report:
     """Tables and figures from existing run directories (runs/<algo>-s<seed> under a folder)."""
 
@@ -158,7 +187,9 @@ class Report:
         for d in sorted(Path(self.folder).iterdir()):
             if d.is_dir() and (d / "progress.csv").is_file():
                 cfg = load_config(d)
-                runs.setdefault(cfg.algo, []).append(d)
+                # Group seeds of the same variant: the name up to "-s<seed>".
+                label = d.name.rsplit("-s", 1)[0] if d.name.rsplit("-s", 1)[-1].isdigit() else cfg.algo
+                runs.setdefault(label, []).append(d)
                 limit = cfg.ppo.cost_lim
         if not runs:
             raise SystemExit(f"no runs (folders with progress.csv) under {self.folder}")

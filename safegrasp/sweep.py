@@ -1,0 +1,253 @@
+"""Sweeps: a grid of training runs (plus their evaluations) from one flat TOML file.
+
+    algos = ["ppo", "cppo"]       # grid axis
+    seeds = [0, 1, 2]             # grid axis
+    cost_lim = [5, 25]            # any TrainConfig or PPOConfig field; a list is an axis
+    epochs = 200                  # a scalar is fixed for every run
+    object = "cube"
+    episodes = 40                 # evaluation episodes per object (0: no evaluation)
+    objects = ["cube", "soap"]    # evaluation objects (default: all)
+
+A field whose value is itself a list (``grasp_mechanics``, ``hidden_sizes``)
+is a grid axis only when given as a list of lists. Each run lives in
+``out/<name>`` and is a normal training run plus its evaluation; it counts as
+finished when its ``final.pt`` (and ``eval.json``, if evaluating) exist, so a
+sweep run again redoes only what is unfinished. A run that raises is reported
+with its error and the others go on.
+
+Backends: ``local`` (a process pool, no extra dependency) and ``ray`` (Ray
+tasks with a CPU request per run; ``address="auto"`` or a head node's address
+joins a cluster, no address starts a local instance).
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import itertools
+import multiprocessing as mp
+import os
+import time
+import tomllib
+import traceback
+from dataclasses import dataclass, fields
+from pathlib import Path
+
+from safegrasp.algos import PPOConfig
+from safegrasp.checkpoint import write_json
+from safegrasp.train import FINAL, TrainConfig
+
+SWEEP_KEYS = {"algos": "algo", "seeds": "seed"}
+"""Plural sweep keys and the TrainConfig field each sets."""
+EVAL_KEYS = ("episodes", "objects", "eval_seed")
+_LIST_FIELDS = {"grasp_mechanics", "hidden_sizes"}
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One run of a sweep: its name, training config and evaluation settings."""
+
+    name: str
+    config: TrainConfig
+    objects: tuple[str, ...]
+    episodes: int
+    eval_seed: int
+
+    def finished(self) -> bool:
+        """Recognised by its files, not by a log line."""
+        run = self.config.path
+        return (run / FINAL).is_file() and (self.episodes == 0 or (run / "eval.json").is_file())
+
+
+def load_sweep(path: str | Path, out: str | Path) -> list[RunSpec]:
+    """Expand the grid of a sweep file into runs under ``out``; unknown keys are errors."""
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"sweep file {path} does not exist")
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"sweep file {path} is not valid TOML: {exc}") from None
+    return expand(data, Path(out))
+
+
+def expand(data: dict, out: Path) -> list[RunSpec]:
+    """The runs of a parsed sweep file (see the module docstring)."""
+    train_fields = {f.name for f in fields(TrainConfig)} - {"ppo", "run_dir"}
+    ppo_fields = {f.name for f in fields(PPOConfig)}
+    allowed = set(SWEEP_KEYS) | set(EVAL_KEYS) | train_fields | ppo_fields
+    unknown = sorted(set(data) - allowed)
+    if unknown:
+        raise ValueError(f"unknown sweep key(s) {unknown}; valid: {sorted(allowed)}")
+    episodes = int(data.get("episodes", 40))
+    objects = tuple(data.get("objects", ()))
+    eval_seed = int(data.get("eval_seed", 10_000))
+    axes: dict[str, list] = {}
+    fixed: dict = {}
+    for key, value in data.items():
+        if key in EVAL_KEYS:
+            continue
+        name = SWEEP_KEYS.get(key, key)
+        is_axis = isinstance(value, list) and (
+            name not in _LIST_FIELDS or (value and isinstance(value[0], list))
+        )
+        if is_axis:
+            if not value:
+                raise ValueError(f"sweep key {key!r} is an empty list")
+            axes[name] = value
+        else:
+            fixed[name] = value
+    specs = []
+    names = list(axes)
+    for combo in itertools.product(*(axes[n] for n in names)):
+        values = {**fixed, **dict(zip(names, combo, strict=True))}
+        label = _label(values, names)
+        train_kw = {k: v for k, v in values.items() if k in train_fields}
+        ppo_kw = {k: v for k, v in values.items() if k in ppo_fields and k not in train_fields}
+        for k in _LIST_FIELDS:
+            if k in train_kw:
+                train_kw[k] = tuple(train_kw[k])
+            if k in ppo_kw:
+                ppo_kw[k] = tuple(ppo_kw[k])
+        cfg = TrainConfig(**{**train_kw, "ppo": PPOConfig(**ppo_kw), "run_dir": str(out / label)})
+        specs.append(RunSpec(label, cfg, objects, episodes, eval_seed))
+    return specs
+
+
+def _label(values: dict, axes: list[str]) -> str:
+    """``<algo>[-key=value...]-s<seed>``: the seed last, so reports group runs by what precedes it."""
+    parts = [str(values.get("algo", "cppo"))]
+    for name in axes:
+        if name not in ("algo", "seed"):
+            v = values[name]
+            v = "+".join(map(str, v)) if isinstance(v, list) else v
+            parts.append(f"{name}={v}")
+    parts.append(f"s{values.get('seed', 0)}")
+    return "-".join(parts)
+
+
+def run_one(spec: RunSpec) -> dict:
+    """Train and evaluate one run; never raises: a failure is returned with its error."""
+    from safegrasp.report.compare import ensure_run
+
+    t0 = time.perf_counter()
+    try:
+        objects = list(spec.objects) or None
+        if spec.episodes > 0:
+            from safegrasp.sim import OBJECT_NAMES
+
+            ensure_run(spec.config, objects or list(OBJECT_NAMES), spec.episodes, spec.eval_seed,
+                       progress=False)
+        elif not (spec.config.path / FINAL).is_file():
+            from safegrasp.train import train
+
+            train(spec.config, resume=(spec.config.path / "checkpoint.pt").is_file(), progress=False)
+        return {"name": spec.name, "status": "done", "seconds": time.perf_counter() - t0,
+                **_summary(spec)}
+    except Exception as exc:  # one failed run must not stop the sweep
+        return {"name": spec.name, "status": "failed", "seconds": time.perf_counter() - t0,
+                "error": f"{type(exc).__name__}: {exc}", "traceback": traceback.format_exc()}
+
+
+def _summary(spec: RunSpec) -> dict:
+    import json
+
+    from safegrasp.logger import read_csv
+
+    rows = read_csv(spec.config.path / "progress.csv")
+    out = {"train_success": rows[-1]["SuccessRate"] if rows else None,
+           "train_cost": rows[-1]["AverageEpCost"] if rows else None,
+           "return": rows[-1]["AverageEpRet"] if rows else None,
+           "cost_lim": spec.config.ppo.cost_lim}
+    ev = spec.config.path / "eval.json"
+    if ev.is_file():
+        m = json.loads(ev.read_text())["objects"].get(spec.config.object)
+        if m:
+            out.update(eval_success=m["success_rate"], eval_cost=m["mean_episode_cost"],
+                       **{"return": m["mean_return"]})
+    return out
+
+
+def best_feasible(results: list[dict]) -> dict | None:
+    """The best finished run: cost within its limit first, then success, then return."""
+    done = [r for r in results if r["status"] == "done"]
+    if not done:
+        return None
+
+    def key(r):
+        cost = r.get("eval_cost", r.get("train_cost"))
+        success = r.get("eval_success", r.get("train_success")) or 0.0
+        feasible = cost is not None and cost == cost and cost <= r["cost_lim"]
+        ret = r.get("return")
+        return (feasible, success, ret if ret is not None and ret == ret else float("-inf"))
+
+    return max(done, key=key)
+
+
+def run_sweep(specs: list[RunSpec], out: Path, backend: str = "local", max_parallel: int | None = None,
+              address: str | None = None, cpus_per_run: float = 1.0, echo=print) -> list[dict]:
+    """Run every unfinished spec; write ``out/sweep.json``; return one result per spec."""
+    if backend not in ("local", "ray"):
+        raise ValueError(f"backend={backend!r}; allowed: 'local', 'ray'")
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    todo = [s for s in specs if not s.finished()]
+    results = [{"name": s.name, "status": "done", "skipped": True, **_summary(s)}
+               for s in specs if s.finished()]
+    echo(f"sweep: {len(specs)} runs, {len(results)} already finished, {len(todo)} to run ({backend})")
+    parallel = max(1, max_parallel or (os.cpu_count() or 1))
+
+    def report(r):
+        results.append(r)
+        failed = sum(1 for x in results if x["status"] == "failed")
+        done = len(results) - failed
+        best = best_feasible(results)
+        line = f"[{done} done / {len(specs) - len(results)} left / {failed} failed] {r['name']}: {r['status']}"
+        if r["status"] == "failed":
+            line += f" ({r['error']})"
+        if best:
+            line += f" | best feasible so far: {best['name']}"
+        echo(line)
+
+    if todo and backend == "local":
+        ctx = mp.get_context("spawn")  # fresh interpreters: no forked torch or PyBullet state
+        with cf.ProcessPoolExecutor(max_workers=min(parallel, len(todo)), mp_context=ctx) as pool:
+            for fut in cf.as_completed([pool.submit(run_one, s) for s in todo]):
+                report(fut.result())
+    elif todo:
+        _run_ray(todo, address, cpus_per_run, parallel, report)
+    order = {s.name: i for i, s in enumerate(specs)}
+    results.sort(key=lambda r: order[r["name"]])
+    write_json(out / "sweep.json", {"results": results, "best": best_feasible(results)})
+    return results
+
+
+def _run_ray(todo: list[RunSpec], address: str | None, cpus: float, parallel: int, report) -> None:
+    try:
+        import ray
+    except ImportError:
+        raise ValueError("the ray backend needs Ray: pip install 'safegrasp[ray]'") from None
+    started_here = not ray.is_initialized()
+    if started_here:
+        if address:
+            ray.init(address=address, log_to_driver=False)
+        else:
+            ray.init(num_cpus=max(parallel * cpus, cpus), log_to_driver=False, include_dashboard=False)
+    remote = ray.remote(num_cpus=cpus, max_retries=1)(run_one)
+    try:
+        pending = {}
+        queue = list(todo)
+        while queue or pending:
+            while queue and len(pending) < parallel:
+                spec = queue.pop(0)
+                pending[remote.remote(spec)] = spec
+            ready, _ = ray.wait(list(pending), num_returns=1)
+            for ref in ready:
+                spec = pending.pop(ref)
+                try:
+                    report(ray.get(ref))
+                except Exception as exc:  # the worker died (node lost): report, go on
+                    report({"name": spec.name, "status": "failed", "error": f"{type(exc).__name__}: {exc}"})
+    finally:
+        if started_here:
+            ray.shutdown()
+

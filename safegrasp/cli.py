@@ -163,10 +163,18 @@ class Sweep:
         from safegrasp.sweep import load_sweep, run_sweep
 
         specs = load_sweep(self.file, self.out)
-        results = run_sweep(specs, Path(self.out), self.backend, self.max_parallel or None,
-                            self.address or None, self.cpus_per_run)
+        results = run_sweep(
+            specs,
+            Path(self.out),
+            self.backend,
+            self.max_parallel or None,
+            self.address or None,
+            self.cpus_per_run,
+        )
         failed = [r for r in results if r["status"] == "failed"]
-        print(f"{len(results) - len(failed)} runs done, {len(failed)} failed; see {self.out}/sweep.json")
+        print(
+            f"{len(results) - len(failed)} runs done, {len(failed)} failed; see {self.out}/sweep.json"
+        )
         if failed:
             raise SystemExit(1)
 
@@ -188,7 +196,9 @@ class Report:
             if d.is_dir() and (d / "progress.csv").is_file():
                 cfg = load_config(d)
                 # Group seeds of the same variant: the name up to "-s<seed>".
-                label = d.name.rsplit("-s", 1)[0] if d.name.rsplit("-s", 1)[-1].isdigit() else cfg.algo
+                label = (
+                    d.name.rsplit("-s", 1)[0] if d.name.rsplit("-s", 1)[-1].isdigit() else cfg.algo
+                )
                 runs.setdefault(label, []).append(d)
                 limit = cfg.ppo.cost_lim
         if not runs:

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import torch
 
-from safegrasp.algos import GaussianActor
+from safegrasp.algos import GaussianActor, NormalizedActor, RunningNormalizer
 from safegrasp.checkpoint import CheckpointError, load_checkpoint, write_json, write_text
 from safegrasp.metrics import fmt, summarize
 from safegrasp.sim import OBJECT_NAMES
@@ -24,7 +24,7 @@ PAPER_TRANSFER = {"cube": 0.99, "tea_box": 0.95, "soap": 0.90, "teacup": 0.87, "
 """The paper's Figure 3: zero-shot success rate per object (40 attempts each)."""
 
 
-def load_policy(run_dir: Path) -> tuple[GaussianActor, TrainConfig]:
+def load_policy(run_dir: Path) -> tuple[NormalizedActor, TrainConfig]:
     """The run's final policy (or its latest checkpoint's) and its training config."""
     run_dir = Path(run_dir)
     if (run_dir / FINAL).is_file():
@@ -48,7 +48,11 @@ def load_policy(run_dir: Path) -> tuple[GaussianActor, TrainConfig]:
             f"{run_dir}: the policy's weights do not fit its config: {exc}"
         ) from None
     actor.eval()
-    return actor, cfg
+    norm = None
+    if state.get("obs_norm") is not None:
+        norm = RunningNormalizer(int(state["obs_dim"]))
+        norm.load_state_dict(state["obs_norm"])
+    return NormalizedActor(actor, norm), cfg
 
 
 def run_episodes(

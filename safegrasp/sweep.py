@@ -27,10 +27,11 @@ import itertools
 import multiprocessing as mp
 import os
 import time
-import tomllib
 import traceback
 from dataclasses import dataclass, fields
 from pathlib import Path
+
+import tomllib
 
 from safegrasp.algos import PPOConfig
 from safegrasp.checkpoint import write_json
@@ -135,17 +136,33 @@ def run_one(spec: RunSpec) -> dict:
         if spec.episodes > 0:
             from safegrasp.sim import OBJECT_NAMES
 
-            ensure_run(spec.config, objects or list(OBJECT_NAMES), spec.episodes, spec.eval_seed,
-                       progress=False)
+            ensure_run(
+                spec.config,
+                objects or list(OBJECT_NAMES),
+                spec.episodes,
+                spec.eval_seed,
+                progress=False,
+            )
         elif not (spec.config.path / FINAL).is_file():
             from safegrasp.train import train
 
-            train(spec.config, resume=(spec.config.path / "checkpoint.pt").is_file(), progress=False)
-        return {"name": spec.name, "status": "done", "seconds": time.perf_counter() - t0,
-                **_summary(spec)}
+            train(
+                spec.config, resume=(spec.config.path / "checkpoint.pt").is_file(), progress=False
+            )
+        return {
+            "name": spec.name,
+            "status": "done",
+            "seconds": time.perf_counter() - t0,
+            **_summary(spec),
+        }
     except Exception as exc:  # one failed run must not stop the sweep
-        return {"name": spec.name, "status": "failed", "seconds": time.perf_counter() - t0,
-                "error": f"{type(exc).__name__}: {exc}", "traceback": traceback.format_exc()}
+        return {
+            "name": spec.name,
+            "status": "failed",
+            "seconds": time.perf_counter() - t0,
+            "error": f"{type(exc).__name__}: {exc}",
+            "traceback": traceback.format_exc(),
+        }
 
 
 def _summary(spec: RunSpec) -> dict:
@@ -154,16 +171,21 @@ def _summary(spec: RunSpec) -> dict:
     from safegrasp.logger import read_csv
 
     rows = read_csv(spec.config.path / "progress.csv")
-    out = {"train_success": rows[-1]["SuccessRate"] if rows else None,
-           "train_cost": rows[-1]["AverageEpCost"] if rows else None,
-           "return": rows[-1]["AverageEpRet"] if rows else None,
-           "cost_lim": spec.config.ppo.cost_lim}
+    out = {
+        "train_success": rows[-1]["SuccessRate"] if rows else None,
+        "train_cost": rows[-1]["AverageEpCost"] if rows else None,
+        "return": rows[-1]["AverageEpRet"] if rows else None,
+        "cost_lim": spec.config.ppo.cost_lim,
+    }
     ev = spec.config.path / "eval.json"
     if ev.is_file():
         m = json.loads(ev.read_text())["objects"].get(spec.config.object)
         if m:
-            out.update(eval_success=m["success_rate"], eval_cost=m["mean_episode_cost"],
-                       **{"return": m["mean_return"]})
+            out.update(
+                eval_success=m["success_rate"],
+                eval_cost=m["mean_episode_cost"],
+                **{"return": m["mean_return"]},
+            )
     return out
 
 
@@ -183,17 +205,29 @@ def best_feasible(results: list[dict]) -> dict | None:
     return max(done, key=key)
 
 
-def run_sweep(specs: list[RunSpec], out: Path, backend: str = "local", max_parallel: int | None = None,
-              address: str | None = None, cpus_per_run: float = 1.0, echo=print) -> list[dict]:
+def run_sweep(
+    specs: list[RunSpec],
+    out: Path,
+    backend: str = "local",
+    max_parallel: int | None = None,
+    address: str | None = None,
+    cpus_per_run: float = 1.0,
+    echo=print,
+) -> list[dict]:
     """Run every unfinished spec; write ``out/sweep.json``; return one result per spec."""
     if backend not in ("local", "ray"):
         raise ValueError(f"backend={backend!r}; allowed: 'local', 'ray'")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     todo = [s for s in specs if not s.finished()]
-    results = [{"name": s.name, "status": "done", "skipped": True, **_summary(s)}
-               for s in specs if s.finished()]
-    echo(f"sweep: {len(specs)} runs, {len(results)} already finished, {len(todo)} to run ({backend})")
+    results = [
+        {"name": s.name, "status": "done", "skipped": True, **_summary(s)}
+        for s in specs
+        if s.finished()
+    ]
+    echo(
+        f"sweep: {len(specs)} runs, {len(results)} already finished, {len(todo)} to run ({backend})"
+    )
     parallel = max(1, max_parallel or (os.cpu_count() or 1))
 
     def report(r):
@@ -231,7 +265,9 @@ def _run_ray(todo: list[RunSpec], address: str | None, cpus: float, parallel: in
         if address:
             ray.init(address=address, log_to_driver=False)
         else:
-            ray.init(num_cpus=max(parallel * cpus, cpus), log_to_driver=False, include_dashboard=False)
+            ray.init(
+                num_cpus=max(parallel * cpus, cpus), log_to_driver=False, include_dashboard=False
+            )
     remote = ray.remote(num_cpus=cpus, max_retries=1)(run_one)
     try:
         pending = {}
@@ -246,8 +282,13 @@ def _run_ray(todo: list[RunSpec], address: str | None, cpus: float, parallel: in
                 try:
                     report(ray.get(ref))
                 except Exception as exc:  # the worker died (node lost): report, go on
-                    report({"name": spec.name, "status": "failed", "error": f"{type(exc).__name__}: {exc}"})
+                    report(
+                        {
+                            "name": spec.name,
+                            "status": "failed",
+                            "error": f"{type(exc).__name__}: {exc}",
+                        }
+                    )
     finally:
         if started_here:
             ray.shutdown()
-

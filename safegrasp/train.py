@@ -22,7 +22,7 @@ import torch
 from gymnasium.vector import AutoresetMode
 
 import safegrasp
-from safegrasp.algos import ALGOS, PPOConfig, PPOLagrangian, RolloutBuffer
+from safegrasp.algos import ALGOS, PPOConfig, PPOLagrangian, RolloutBuffer, RunningNormalizer
 from safegrasp.checkpoint import CheckpointError, load_checkpoint, save_checkpoint, write_json
 from safegrasp.grasp import PROCESSES
 from safegrasp.logger import EpochLogger
@@ -63,6 +63,8 @@ class TrainConfig:
     """Learner hyperparameters (paper defaults)."""
     tensorboard: bool = True
     """Also write TensorBoard events under run_dir/tb."""
+    normalize_obs: bool = False
+    """Normalise observations with running statistics (kept in the checkpoint); the paper does not."""
 
     def __post_init__(self) -> None:
         if self.algo not in ALGOS:
@@ -196,9 +198,12 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
     obs_dim = int(np.prod(envs.single_observation_space.shape))
     act_dim = int(np.prod(envs.single_action_space.shape))
     learner = PPOLagrangian(obs_dim, act_dim, cfg.algo, cfg.ppo)
+    norm = RunningNormalizer(obs_dim) if cfg.normalize_obs else None
     totals = {"steps": 0, "cost": 0.0, "faults": 0}
     if state is not None:
         learner.load_state_dict(state["learner"])
+        if norm is not None:
+            norm.load_state_dict(state["obs_norm"])
         torch.set_rng_state(state["torch_rng"])
         totals = dict(state["totals"])
     logger = EpochLogger(run_dir, start_epoch, tensorboard=cfg.tensorboard)
@@ -214,7 +219,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
     try:
         for epoch in range(start_epoch, cfg.epochs):
             t0 = time.perf_counter()
-            stats = _rollout(cfg, envs, learner, buf, epoch, totals)
+            stats = _rollout(cfg, envs, learner, buf, epoch, totals, norm)
             t_roll = time.perf_counter() - t0
             info = learner.update(
                 buf.finish(cfg.ppo.gamma, cfg.ppo.lam, cfg.ppo.cost_gamma, cfg.ppo.cost_lam),
@@ -243,6 +248,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
                     "env_id": cfg.env,
                     "obs_dim": obs_dim,
                     "act_dim": act_dim,
+                    "obs_norm": norm.state_dict() if norm is not None else None,
                 },
             )
             if bar is not None:
@@ -253,7 +259,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
                     success=f"{metrics['SuccessRate']:.0%}",
                     penalty=f"{metrics['Penalty']:.2f}",
                 )
-        save_policy(run_dir / FINAL, cfg, learner, obs_dim, act_dim)
+        save_policy(run_dir / FINAL, cfg, learner, obs_dim, act_dim, norm)
     except KeyboardInterrupt:
         print(
             f"\nInterrupted. The last finished epoch is checkpointed; resume with:\n"
@@ -268,26 +274,34 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
     return run_dir
 
 
-def _rollout(cfg, envs, learner, buf, epoch, totals) -> dict:
-    """Fill ``buf`` with one epoch; return the epoch's episode statistics."""
+def _rollout(cfg, envs, learner, buf, epoch, totals, norm=None) -> dict:
+    """Fill ``buf`` with one epoch; return the epoch's episode statistics.
+
+    With a normaliser, the policy and the buffer see normalised observations;
+    the statistics update after each step from the raw ones.
+    """
     N = cfg.num_envs
-    obs, _ = envs.reset(seed=_epoch_seeds(cfg.seed, epoch, N))
+    scale = norm if norm is not None else (lambda x: np.asarray(x, dtype=np.float32))
+    raw, _ = envs.reset(seed=_epoch_seeds(cfg.seed, epoch, N))
+    if norm is not None:
+        norm.update(raw)
+    obs = scale(raw)
     ep_ret, ep_cost, ep_len = np.zeros(N), np.zeros(N), np.zeros(N, dtype=int)
     done_ret, done_cost, done_len, done_success = [], [], [], []
     for t in range(buf.steps):
         obs_t = torch.as_tensor(obs, dtype=torch.float32)
         act, logp, v, vc = learner.ac.step(obs_t)
-        next_obs, rew, term, trunc, infos = envs.step(act.numpy())
+        next_raw, rew, term, trunc, infos = envs.step(act.numpy())
         ended = np.asarray(term) | np.asarray(trunc)
         cost = _from_final(infos, "cost", ended)
         success = _from_final(infos, "is_success", ended)
         faults = _from_final(infos, "sim_fault", ended)
         buf.store(obs, act.numpy(), logp.numpy(), rew, cost, v.numpy(), vc.numpy())
-        real_next = np.array(next_obs, dtype=np.float32, copy=True)
+        real_next = np.array(next_raw, dtype=np.float32, copy=True)
         if "final_obs" in infos:
             for i in np.flatnonzero(np.asarray(infos["_final_obs"]) & ended):
                 real_next[i] = infos["final_obs"][i]
-        nv, nvc = learner.ac.values(torch.as_tensor(real_next))
+        nv, nvc = learner.ac.values(torch.as_tensor(scale(real_next)))
         nv, nvc = nv.numpy().copy(), nvc.numpy().copy()
         nv[np.asarray(term)], nvc[np.asarray(term)] = 0.0, 0.0  # termination: no bootstrap
         cut = ended.copy() if t < buf.steps - 1 else np.ones(N, dtype=bool)
@@ -304,7 +318,9 @@ def _rollout(cfg, envs, learner, buf, epoch, totals) -> dict:
             done_len.append(ep_len[i])
             done_success.append(success[i])
             ep_ret[i], ep_cost[i], ep_len[i] = 0.0, 0.0, 0
-        obs = next_obs
+        if norm is not None:
+            norm.update(next_raw)
+        obs = scale(next_raw)
 
     def mean(x):
         return float(np.mean(x)) if x else float("nan")
@@ -321,7 +337,12 @@ def _rollout(cfg, envs, learner, buf, epoch, totals) -> dict:
 
 
 def save_policy(
-    path: Path, cfg: TrainConfig, learner: PPOLagrangian, obs_dim: int, act_dim: int
+    path: Path,
+    cfg: TrainConfig,
+    learner: PPOLagrangian,
+    obs_dim: int,
+    act_dim: int,
+    norm: RunningNormalizer | None = None,
 ) -> None:
     """The final policy: what evaluation needs to act, and the config that trained it."""
     save_checkpoint(
@@ -334,6 +355,7 @@ def save_policy(
             "env_id": cfg.env,
             "version": safegrasp.__version__,
             "penalty": learner.penalty,
+            "obs_norm": norm.state_dict() if norm is not None else None,
         },
     )
 

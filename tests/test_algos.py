@@ -164,3 +164,17 @@ def test_bad_hyperparameters_name_the_field():
         PPOConfig(cost_surrogate="maybe")
     with pytest.raises(ValueError, match="train_pi_iters=0"):
         PPOConfig(train_pi_iters=0)
+
+
+def test_running_normaliser_matches_batch_statistics():
+    from safegrasp.algos import RunningNormalizer
+
+    rng = np.random.default_rng(0)
+    data = rng.normal(3.0, 2.0, (1000, 2))
+    norm = RunningNormalizer(2)
+    for chunk in np.split(data, 10):
+        norm.update(chunk)
+    np.testing.assert_allclose(norm.mean, data.mean(0), rtol=1e-4)
+    np.testing.assert_allclose(norm.var, data.var(0), rtol=1e-3)
+    z = norm(data)
+    assert abs(float(z.mean())) < 1e-3 and abs(float(z.std()) - 1.0) < 1e-2

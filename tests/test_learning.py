@@ -85,3 +85,25 @@ def test_a_fresh_run_refuses_to_overwrite(tmp_path):
     train(toy_config("ppo", tmp_path / "r", epochs=1), progress=False)
     with pytest.raises(ValueError, match="--resume"):
         train(toy_config("ppo", tmp_path / "r", epochs=1), progress=False)
+
+
+def test_normaliser_statistics_are_checkpointed_and_resume_exactly(tmp_path):
+    from dataclasses import replace
+
+    from safegrasp.checkpoint import load_checkpoint
+    from safegrasp.evaluate import load_policy
+
+    def cfg(name, epochs):
+        return replace(toy_config("cppo", tmp_path / name, epochs=epochs), normalize_obs=True)
+
+    train(cfg("full", 4), progress=False)
+    train(cfg("part", 2), progress=False)
+    train(cfg("part", 4), resume=True, progress=False)
+    assert (tmp_path / "full" / "progress.csv").read_text() == (
+        tmp_path / "part" / "progress.csv"
+    ).read_text()
+    state = load_checkpoint(tmp_path / "full" / "final.pt")["obs_norm"]
+    assert state["count"] > 1000  # 4 epochs x 400 steps of observations
+    policy, _ = load_policy(tmp_path / "full")
+    assert policy.normalizer is not None
+    assert float(policy.normalizer.mean[0]) == pytest.approx(float(state["mean"][0]))

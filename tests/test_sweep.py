@@ -6,14 +6,24 @@ import pytest
 
 from safegrasp.sweep import best_feasible, expand, load_sweep, run_sweep
 
-TINY = {"epochs": 1, "steps_per_epoch": 40, "max_ep_len": 20, "num_envs": 1, "vector": "sync",
-        "tensorboard": False, "episodes": 1, "objects": ["cube"]}
+TINY = {
+    "epochs": 1,
+    "steps_per_epoch": 40,
+    "max_ep_len": 20,
+    "num_envs": 1,
+    "vector": "sync",
+    "tensorboard": False,
+    "episodes": 1,
+    "objects": ["cube"],
+}
 
 
 def test_grid_expansion_from_a_file(tmp_path):
     f = tmp_path / "s.toml"
-    f.write_text('algos = ["ppo", "cppo", "pid"]\nseeds = [0, 1]\ncost_lim = [5, 25]\n'
-                 'epochs = 7\nobject = "soap"\ngrasp_mechanics = ["geometry", "validation"]\n')
+    f.write_text(
+        'algos = ["ppo", "cppo", "pid"]\nseeds = [0, 1]\ncost_lim = [5, 25]\n'
+        'epochs = 7\nobject = "soap"\ngrasp_mechanics = ["geometry", "validation"]\n'
+    )
     specs = load_sweep(f, tmp_path / "out")
     assert len(specs) == 12
     names = {s.name for s in specs}
@@ -49,8 +59,9 @@ def test_restart_skips_finished_runs_and_reruns_a_half_finished_one(tmp_path):
 
 
 def test_a_failing_run_is_reported_and_the_rest_finish(tmp_path):
-    specs = expand({**TINY, "algos": ["ppo"], "env": ["safegrasp/PandaLift-v0", "NoSuchEnv-v0"]},
-                   tmp_path)
+    specs = expand(
+        {**TINY, "algos": ["ppo"], "env": ["safegrasp/PandaLift-v0", "NoSuchEnv-v0"]}, tmp_path
+    )
     results = run_sweep(specs, tmp_path, max_parallel=2, echo=lambda *_: None)
     by_name = {r["name"]: r for r in results}
     assert by_name["ppo-env=NoSuchEnv-v0-s0"]["status"] == "failed"
@@ -62,9 +73,30 @@ def test_a_failing_run_is_reported_and_the_rest_finish(tmp_path):
 
 def test_best_feasible_prefers_cost_within_the_limit():
     results = [
-        {"name": "a", "status": "done", "eval_cost": 30.0, "eval_success": 1.0, "cost_lim": 25, "return": 9},
-        {"name": "b", "status": "done", "eval_cost": 10.0, "eval_success": 0.5, "cost_lim": 25, "return": 1},
-        {"name": "c", "status": "done", "eval_cost": 20.0, "eval_success": 0.5, "cost_lim": 25, "return": 2},
+        {
+            "name": "a",
+            "status": "done",
+            "eval_cost": 30.0,
+            "eval_success": 1.0,
+            "cost_lim": 25,
+            "return": 9,
+        },
+        {
+            "name": "b",
+            "status": "done",
+            "eval_cost": 10.0,
+            "eval_success": 0.5,
+            "cost_lim": 25,
+            "return": 1,
+        },
+        {
+            "name": "c",
+            "status": "done",
+            "eval_cost": 20.0,
+            "eval_success": 0.5,
+            "cost_lim": 25,
+            "return": 2,
+        },
         {"name": "d", "status": "failed", "error": "x"},
     ]
     assert best_feasible(results)["name"] == "c"

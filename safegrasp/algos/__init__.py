@@ -8,6 +8,7 @@ from safegrasp.algos.buffer import RolloutBuffer, compute_gae
 from safegrasp.algos.config import ALGOS, PPOConfig
 from safegrasp.algos.lagrange import FrozenPenalty, Lagrange, PIDLagrange
 from safegrasp.algos.networks import ActorCritic, GaussianActor
+from safegrasp.algos.normalizer import NormalizedActor, RunningNormalizer
 from safegrasp.algos.ppo import PPOLagrangian, policy_loss
 
 __all__ = [

@@ -1,0 +1,64 @@
+"""A running observation normaliser whose statistics live in the checkpoint.
+
+``(obs - mean) / sqrt(var + eps)``, clipped to ``+-clip``; the statistics are
+updated from every observation the rollouts see (parallel Welford update) and
+frozen at evaluation. Off by default: the paper's reference does not
+normalise.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+from torch import nn
+
+
+class RunningNormalizer:
+    """Mean and variance of a stream of vectors of size ``dim``."""
+
+    def __init__(self, dim: int, clip: float = 10.0, eps: float = 1e-8) -> None:
+        self.mean = np.zeros(dim)
+        self.var = np.ones(dim)
+        self.count = 1e-4
+        self.clip, self.eps = clip, eps
+
+    def update(self, batch: np.ndarray) -> None:
+        """Fold a batch (n, dim) into the statistics."""
+        x = np.asarray(batch, dtype=np.float64).reshape(-1, self.mean.size)
+        n = x.shape[0]
+        delta = x.mean(0) - self.mean
+        total = self.count + n
+        self.mean = self.mean + delta * n / total
+        m2 = self.var * self.count + x.var(0) * n + delta**2 * self.count * n / total
+        self.var = m2 / total
+        self.count = total
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        z = (np.asarray(obs, dtype=np.float64) - self.mean) / np.sqrt(self.var + self.eps)
+        return np.clip(z, -self.clip, self.clip).astype(np.float32)
+
+    def state_dict(self) -> dict:
+        return {
+            "mean": torch.as_tensor(self.mean),
+            "var": torch.as_tensor(self.var),
+            "count": float(self.count),
+            "clip": self.clip,
+        }
+
+    def load_state_dict(self, state: dict) -> None:
+        self.mean = state["mean"].numpy().astype(np.float64)
+        self.var = state["var"].numpy().astype(np.float64)
+        self.count, self.clip = float(state["count"]), float(state["clip"])
+
+
+class NormalizedActor(nn.Module):
+    """An actor that normalises its input with frozen statistics (for evaluation)."""
+
+    def __init__(self, actor: nn.Module, normalizer: RunningNormalizer | None) -> None:
+        super().__init__()
+        self.actor, self.normalizer = actor, normalizer
+
+    def distribution(self, obs: torch.Tensor):
+        if self.normalizer is not None:
+            obs = torch.as_tensor(self.normalizer(obs.numpy()))
+        return self.actor.distribution(obs)

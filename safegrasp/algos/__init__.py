@@ -17,10 +17,12 @@ __all__ = [
     "FrozenPenalty",
     "GaussianActor",
     "Lagrange",
+    "NormalizedActor",
     "PIDLagrange",
     "PPOConfig",
     "PPOLagrangian",
     "RolloutBuffer",
+    "RunningNormalizer",
     "compute_gae",
     "policy_loss",
 ]

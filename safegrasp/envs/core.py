@@ -21,6 +21,7 @@ import numpy as np
 
 from safegrasp.envs import observation as obs_lib
 from safegrasp.envs.config import EnvConfig
+from safegrasp.envs.phases import Coordinator
 from safegrasp.envs.rewards import ContactMemory, approach_distance, reward_terms
 from safegrasp.grasp import (
     AdaptiveGripper,
@@ -36,9 +37,10 @@ from safegrasp.sim.objects import build_object
 from safegrasp.sim.panda import Panda
 from safegrasp.sim.scene import build_cabinet, build_obstacle, build_table
 
-PHASES = ("approach", "grasp", "lift", "carry", "release")
 NEAR_GRASP = 0.03
 """Within this distance (m) of the grasp point the phase is "grasp"."""
+OVER_GOAL = 0.03
+"""Within this horizontal distance (m) of the place goal the phase is "release"."""
 FAULT_POSITION = 3.0
 """A body farther than this from the origin (m) means the simulation blew up."""
 REST_SPEED = 0.05
@@ -68,6 +70,7 @@ class SafeGraspEnv(gym.Env):
         self.world = World(self.config.physics)
         self.gripper = AdaptiveGripper(self.config.grip)
         self.validator = GripValidator(self.config.validation)
+        self.coordinator = Coordinator(self.config.task)
         self.panda = Panda(self.world, self.config.panda)
         self._ws_low = np.asarray(self.config.workspace_low)
         self._ws_high = np.asarray(self.config.workspace_high)
@@ -115,6 +118,7 @@ class SafeGraspEnv(gym.Env):
         self.gripper.reset()
         self.validator.reset()
         self.memory = ContactMemory()
+        self.coordinator.reset()
         self.forces = np.zeros(2)
         self.grasped = False
         self.steps = 0
@@ -208,6 +212,7 @@ class SafeGraspEnv(gym.Env):
         )
         self.grasped = grasped
         success = self._success(ee, grasped)
+        self._update_phase(ee, success)
         n_touch = int(np.sum(self.forces > cfg.grip.contact_threshold))
         terms = reward_terms(cfg.reward, self.memory, self._distance(ee), n_touch, grasped, success)
         self._last_obs = self._observe()
@@ -268,15 +273,10 @@ class SafeGraspEnv(gym.Env):
         return ""
 
     # ------------------------------------------------------------ observation
-    def phase(self) -> int:
-        """Index into ``PHASES`` of the task phase, from the Grasp Mechanics signals."""
-        if not self.grasped:
-            near = np.linalg.norm(self.panda.ee_position() - self._grasp_target()) <= NEAR_GRASP
-            return 1 if near else 0
-        if self.config.task != "place":
-            return 2
-        over = np.linalg.norm(self.geom.center[:2] - self.goal[:2]) <= 0.03
-        return 4 if over else 3
+    def _update_phase(self, ee: np.ndarray, success: bool) -> None:
+        near = np.linalg.norm(ee - self._grasp_target()) <= NEAR_GRASP
+        over = np.linalg.norm(self.geom.center[:2] - self.goal[:2]) <= OVER_GOAL
+        self.coordinator.update(bool(near), self.grasped, bool(over), success)
 
     def _observe(self) -> np.ndarray:
         ee, center = self.panda.ee_position(), self.geom.center
@@ -291,7 +291,7 @@ class SafeGraspEnv(gym.Env):
                 *(self.obstacle_center - ee),
                 self.world.closest_distance("panda", "obstacle", obs_lib.OBSTACLE_DISTANCE_CAP),
                 *(self.goal - center),
-                float(self.phase()),
+                float(self.coordinator.phase),
             ]
         out = np.asarray(vec, dtype=np.float32)
         return np.clip(out, self.observation_space.low, self.observation_space.high)
@@ -300,7 +300,8 @@ class SafeGraspEnv(gym.Env):
         return {
             "cost": cost,
             "is_success": success,
-            "phase": PHASES[self.phase()],
+            "phase": self.coordinator.name,
+            "retries": self.coordinator.retries,
             "grasped": self.grasped,
             "reward_terms": terms,
             "cost_total": self.cost_total,

@@ -1,0 +1,48 @@
+"""The high-level coordinator of the task phases (paper §4.2, §5.5.2).
+
+It selects the active phase from the Grasp Mechanics predicates and moves
+back when a grasp fails: once a validated grip is lost before the task is
+done (the object dropped, or the grip no longer passes validation), the
+phase returns to ``approach`` and the attempt counts as a retry, rather than
+carrying on with the sequence.
+"""
+
+from __future__ import annotations
+
+PHASES = ("approach", "grasp", "lift", "carry", "release")
+"""Phase names; the observation holds the index."""
+
+
+class Coordinator:
+    """Phase selection and retry counting for one episode; ``reset()`` between episodes."""
+
+    def __init__(self, task: str) -> None:
+        self.task = task
+        self.reset()
+
+    def reset(self) -> None:
+        self.phase = 0
+        self.retries = 0
+        self._was_grasped = False
+
+    def update(self, near_grasp: bool, grasped: bool, over_goal: bool, done: bool) -> int:
+        """Advance one step from the predicates; returns the phase index.
+
+        ``near_grasp``: the end effector is at the grasp point; ``grasped``:
+        the grip is validated; ``over_goal``: the held object is above the
+        place goal; ``done``: the task succeeded this step.
+        """
+        if self._was_grasped and not grasped and not done:
+            self.retries += 1  # failed grasp: back to approach, try again
+        self._was_grasped = grasped
+        if not grasped:
+            self.phase = 1 if near_grasp else 0
+        elif self.task != "place":
+            self.phase = 2
+        else:
+            self.phase = 4 if over_goal else 3
+        return self.phase
+
+    @property
+    def name(self) -> str:
+        return PHASES[self.phase]

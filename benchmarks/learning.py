@@ -5,7 +5,9 @@ defaults (200 epochs x 1000 steps; the same runs as ``safegrasp compare``),
 then, if stable-baselines3 is installed (bench-only: ``pip install
 stable-baselines3``), SB3's PPO on the same env, budget and worker count.
 Prints per algorithm: final training success rate, AverageEpCost (last 10
-epochs), CostRate, wall time and steps/s, and the steps/s ratio ours / SB3.
+epochs), CostRate, wall time and steps/s, and the steps/s ratio ours / SB3
+(overall: rollouts and updates; ``--sb3-steps`` gives SB3 a shorter budget
+when only its speed is wanted).
 
     python benchmarks/learning.py [--seeds 3] [--steps 200000] [--out runs/compare]
 """
@@ -82,6 +84,12 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=200_000)
     parser.add_argument("--out", default="runs/compare")
     parser.add_argument("--no-sb3", action="store_true")
+    parser.add_argument(
+        "--sb3-steps",
+        type=int,
+        default=0,
+        help="SB3's budget for the speed ratio (default: --steps)",
+    )
     args = parser.parse_args()
     out = Path(args.out)
     table = {}
@@ -105,7 +113,7 @@ def main() -> None:
         )
     result = {"ours": table}
     if not args.no_sb3:
-        s = sb3(0, args.steps)
+        s = sb3(0, args.sb3_steps or args.steps)
         if s is None:
             print("\nstable-baselines3 not installed: `pip install stable-baselines3` to compare")
         else:

@@ -50,3 +50,15 @@ def test_close_command_waits_for_proximity_then_latches():
     assert g.should_close(True, far)  # closing continues once begun (object lifted away)
     assert not g.should_close(False, near)  # open command opens
     assert not g.should_close(True, np.array([0.0, 0.0, 0.05]))  # above the object
+
+
+def test_release_debounce_needs_consecutive_open_commands():
+    g = AdaptiveGripper(GripConfig(release_steps=3))
+    near = np.zeros(3)
+    assert g.should_close(True, near)
+    assert g.should_close(False, near) and g.should_close(False, near)  # 2 opens: still closed
+    assert g.should_close(True, near)  # a close in between restarts the count
+    assert g.should_close(False, near) and g.should_close(False, near)
+    assert not g.should_close(False, near)  # the third consecutive open releases
+    with pytest.raises(ValueError, match="release_steps=0"):
+        GripConfig(release_steps=0)

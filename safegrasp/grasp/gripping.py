@@ -43,12 +43,16 @@ class GripConfig:
     """Horizontal distance (m) from the grasp point within which a close command acts."""
     proximity_z: float = 0.025
     """Vertical distance (m) from the grasp point within which a close command acts."""
+    release_steps: int = 1
+    """Consecutive "open" commands that release a closing grip (a debounce; 1: at once)."""
 
     def __post_init__(self) -> None:
         if not (0.0 < self.min_force <= self.max_force):
             raise ValueError(
                 f"min_force={self.min_force!r}, max_force={self.max_force!r}: need 0 < min <= max"
             )
+        if self.release_steps < 1:
+            raise ValueError(f"release_steps={self.release_steps!r} must be an integer >= 1")
         for field in ("safety", "slip_step", "contact_threshold", "proximity_xy", "proximity_z"):
             if getattr(self, field) < 0:
                 raise ValueError(f"{field}={getattr(self, field)!r} must be >= 0")
@@ -65,13 +69,18 @@ class AdaptiveGripper:
         """Forget the slip-driven increase and any closing in progress."""
         self.extra = 0.0
         self.closing = False
+        self.open_count = 0
 
     def should_close(self, command: bool, offset: np.ndarray) -> bool:
         """Whether the fingers close this step, given the policy's command and the
         offset (m, world) from the end effector to the grasp point."""
         if not command:
-            self.closing = False
-        elif not self.closing:
+            self.open_count += 1
+            if self.open_count >= self.config.release_steps:
+                self.closing = False
+            return self.closing
+        self.open_count = 0
+        if not self.closing:
             off = np.asarray(offset)
             cfg = self.config
             self.closing = bool(

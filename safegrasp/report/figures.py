@@ -26,12 +26,29 @@ def _curves(run_dirs: list[Path], key: str) -> tuple[np.ndarray, np.ndarray]:
     return steps, values
 
 
-def learning_curves(runs: dict[str, list[Path]], out: Path, cost_limit: float | None) -> Path:
-    """Figure 4: AverageEpRet and AverageEpCost per epoch, mean and min-max band over seeds."""
+def smooth(values: np.ndarray, window: int) -> np.ndarray:
+    """Trailing moving average along the last axis (NaN-aware), same length."""
+    if window <= 1:
+        return values
+    out = np.empty_like(values)
+    for i in range(values.shape[-1]):
+        out[..., i] = np.nanmean(values[..., max(0, i - window + 1) : i + 1], axis=-1)
+    return out
+
+
+def learning_curves(
+    runs: dict[str, list[Path]], out: Path, cost_limit: float | None, window: int = 10
+) -> Path:
+    """Figure 4: AverageEpRet and AverageEpCost per epoch, mean and min-max band over seeds.
+
+    Each run's curve is a trailing moving average over ``window`` epochs (an
+    epoch holds only two 500-step episodes, so raw epochs are noisy).
+    """
     fig, axes = plt.subplots(1, 2, figsize=(11, 4), constrained_layout=True)
     for algo, dirs in runs.items():
         for ax, key in zip(axes, ("AverageEpRet", "AverageEpCost"), strict=True):
             steps, v = _curves(dirs, key)
+            v = smooth(v, window)
             mean = np.nanmean(v, axis=0)
             ax.plot(
                 steps,
@@ -60,7 +77,9 @@ def learning_curves(runs: dict[str, list[Path]], out: Path, cost_limit: float | 
     for ax in axes:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
-    fig.suptitle("PPO vs cPPO on PandaLift-v0 (paper Figure 4)")
+    fig.suptitle(
+        f"PPO vs cPPO on PandaLift-v0 (paper Figure 4); moving average over {window} epochs"
+    )
     fig.savefig(out, dpi=110)
     plt.close(fig)
     return out

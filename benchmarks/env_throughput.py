@@ -4,7 +4,8 @@ Measures, with random actions:
   * ours: ``safegrasp/PandaLift-v0`` steps/s (resets included when an episode ends);
   * panda-gym's ``PandaPickAndPlace-v3`` if it is installed (bench-only: ``make bench``
     installs it; it is no dependency of safegrasp), normalised to the same control period;
-  * bare physics: the same scene's ``stepSimulation`` calls alone (no IK, no queries).
+  * bare physics: the same scene's ``stepSimulation`` calls alone (no IK, no queries, arm at rest);
+  * the share of our step time spent in the physics substeps while the arm moves.
 Then prints ours / panda-gym and ours / bare physics.
 
     python benchmarks/env_throughput.py [--steps 2000] [--repeats 5]
@@ -32,6 +33,24 @@ def steps_per_second(env: gym.Env, steps: int, seed: int) -> float:
         if term or trunc:
             env.reset()
     return steps / (time.perf_counter() - t0)
+
+
+def physics_share(steps: int, seed: int) -> float:
+    """Fraction of our env's step time spent inside the physics substeps (random actions)."""
+    env = gym.make("safegrasp/PandaLift-v0")
+    world = env.unwrapped.world
+    spent = [0.0]
+    inner = world.step
+
+    def timed_step(after_substep=None):
+        t = time.perf_counter()
+        inner(after_substep)
+        spent[0] += time.perf_counter() - t
+
+    world.step = timed_step
+    total = steps / steps_per_second(env, steps, seed)
+    env.close()
+    return spent[0] / total
 
 
 def bare_physics(steps: int, seed: int) -> float:
@@ -64,10 +83,11 @@ def main() -> None:
     except ImportError:
         pg_env, pg_period = None, None
 
-    ours, bare, pg = [], [], []
+    ours, bare, pg, share = [], [], [], []
     for r in range(args.repeats):  # interleaved, so drifts in machine load hit all alike
         ours.append(steps_per_second(ours_env, args.steps, r))
         bare.append(bare_physics(args.steps, r))
+        share.append(physics_share(args.steps, r))
         if pg_env is not None:
             pg.append(steps_per_second(pg_env, args.steps, r))
 
@@ -77,7 +97,8 @@ def main() -> None:
     print(
         f"ours (PandaLift-v0)      {med(ours):8.0f} steps/s  (repeats: {[round(x) for x in ours]})"
     )
-    print(f"bare physics, same scene {med(bare):8.0f} steps/s")
+    print(f"bare physics, same scene {med(bare):8.0f} steps/s  (arm at rest: no IK, no queries)")
+    print(f"physics share of our step time (arm moving, cost checks included): {med(share):.0%}")
     print(
         f"ratio ours / bare physics: {med(ours) / med(bare):.2f}  (slowdown {med(bare) / med(ours):.2f}x)"
     )

@@ -28,7 +28,7 @@ import multiprocessing as mp
 import os
 import time
 import traceback
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 from pathlib import Path
 
 import tomllib
@@ -219,7 +219,19 @@ def run_sweep(
         raise ValueError(f"backend={backend!r}; allowed: 'local', 'ray'")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    todo = [s for s in specs if not s.finished()]
+    parallel = max(1, max_parallel or (os.cpu_count() or 1))
+    # Parallel runs must share the cores: torch's default of one thread per core
+    # in every run oversubscribes them (2 local runs took 1.5x the time of 1).
+    threads = (
+        max(1, (os.cpu_count() or 1) // parallel)
+        if backend == "local"
+        else max(1, int(cpus_per_run))
+    )
+    todo = [
+        s if s.config.torch_threads else replace(s, config=replace(s.config, torch_threads=threads))
+        for s in specs
+        if not s.finished()
+    ]
     results = [
         {"name": s.name, "status": "done", "skipped": True, **_summary(s)}
         for s in specs

@@ -63,6 +63,8 @@ class TrainConfig:
     """Learner hyperparameters (paper defaults)."""
     tensorboard: bool = True
     """Also write TensorBoard events under run_dir/tb."""
+    torch_threads: int = 0
+    """Threads for torch's updates; 0: the cores the env workers leave (sweeps set it)."""
     normalize_obs: bool = False
     """Normalise observations with running statistics (kept in the checkpoint); the paper does not."""
 
@@ -71,6 +73,8 @@ class TrainConfig:
             raise ValueError(f"unknown algorithm {self.algo!r}; choose one of {list(ALGOS)}")
         if self.vector not in ("async", "sync"):
             raise ValueError(f"vector={self.vector!r}; allowed: 'async', 'sync'")
+        if not (isinstance(self.torch_threads, int) and self.torch_threads >= 0):
+            raise ValueError(f"torch_threads={self.torch_threads!r} must be an integer >= 0")
         for name in ("epochs", "steps_per_epoch", "max_ep_len", "num_envs"):
             if not (isinstance(getattr(self, name), int) and getattr(self, name) >= 1):
                 raise ValueError(f"{name}={getattr(self, name)!r} must be an integer >= 1")
@@ -166,7 +170,7 @@ def _from_final(infos: dict, key: str, ended: np.ndarray, default: float = 0.0) 
 
 def _check_resume(cfg: TrainConfig, saved: dict, path: Path) -> None:
     mine, theirs = cfg.to_dict(), dict(saved)
-    for key in ("epochs", "run_dir", "tensorboard", "vector"):  # may change on resume
+    for key in ("epochs", "run_dir", "tensorboard", "vector", "torch_threads"):  # may change
         mine.pop(key, None)
         theirs.pop(key, None)
     diff = sorted(k for k in set(mine) | set(theirs) if mine.get(k) != theirs.get(k))
@@ -191,9 +195,8 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
     write_json(run_dir / "config.json", cfg.to_dict())
 
     torch.manual_seed(cfg.seed)
-    torch.set_num_threads(
-        max(1, (os.cpu_count() or 1) - (cfg.num_envs if cfg.vector == "async" else 0))
-    )
+    left = (os.cpu_count() or 1) - (cfg.num_envs if cfg.vector == "async" else 0)
+    torch.set_num_threads(cfg.torch_threads or max(1, left))
     envs = _make_vector(cfg)
     obs_dim = int(np.prod(envs.single_observation_space.shape))
     act_dim = int(np.prod(envs.single_action_space.shape))

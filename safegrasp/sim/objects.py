@@ -116,19 +116,21 @@ def build_object(
     orn = c.getQuaternionFromEuler((0.0, 0.0, float(yaw)))
     if spec.shape == "box":
         half = [s / 2 for s in spec.size]
-        col = c.createCollisionShape(c.GEOM_BOX, halfExtents=half)
-        vis = c.createVisualShape(c.GEOM_BOX, halfExtents=half, rgbaColor=spec.color)
+        col = world.shape("createCollisionShape", c.GEOM_BOX, halfExtents=half)
+        vis = world.shape("createVisualShape", c.GEOM_BOX, halfExtents=half, rgbaColor=spec.color)
         body = c.createMultiBody(spec.mass, col, vis, pos, orn)
     elif spec.shape == "cup":
         radius, height = spec.size[0] / 2, spec.size[2]
-        col = c.createCollisionShape(c.GEOM_CYLINDER, radius=radius, height=height)
-        vis = c.createVisualShape(
-            c.GEOM_CYLINDER, radius=radius, length=height, rgbaColor=spec.color
+        col = world.shape("createCollisionShape", c.GEOM_CYLINDER, radius=radius, height=height)
+        vis = world.shape(
+            "createVisualShape", c.GEOM_CYLINDER, radius=radius, length=height, rgbaColor=spec.color
         )
         hx, hy, hz = spec.handle_size
         h_half = [hx / 2, hy / 2, hz / 2]
-        h_col = c.createCollisionShape(c.GEOM_BOX, halfExtents=h_half)
-        h_vis = c.createVisualShape(c.GEOM_BOX, halfExtents=h_half, rgbaColor=spec.color)
+        h_col = world.shape("createCollisionShape", c.GEOM_BOX, halfExtents=h_half)
+        h_vis = world.shape(
+            "createVisualShape", c.GEOM_BOX, halfExtents=h_half, rgbaColor=spec.color
+        )
         body = c.createMultiBody(
             spec.mass - spec.handle_mass,
             col,

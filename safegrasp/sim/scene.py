@@ -19,8 +19,10 @@ CABINET_WALL = 0.01
 
 def _static_box(world: World, half, pos, color, yaw: float = 0.0) -> int:
     c = world.client
-    col = c.createCollisionShape(c.GEOM_BOX, halfExtents=half)
-    vis = c.createVisualShape(c.GEOM_BOX, halfExtents=half, rgbaColor=color)
+    col = world.shape("createCollisionShape", c.GEOM_BOX, halfExtents=list(half))
+    vis = world.shape(
+        "createVisualShape", c.GEOM_BOX, halfExtents=list(half), rgbaColor=list(color)
+    )
     orn = c.getQuaternionFromEuler((0.0, 0.0, yaw))
     return c.createMultiBody(0.0, col, vis, pos, orn)
 
@@ -70,12 +72,14 @@ def build_cabinet(
         ((ix, t / 2, wz / 2), (0.0, -iy - t / 2, wz / 2)),
     ]
     color = (0.45, 0.3, 0.2, 1.0)
-    col = c.createCollisionShapeArray(
+    col = world.shape(
+        "createCollisionShapeArray",
         [c.GEOM_BOX] * len(parts),
         halfExtents=[h for h, _ in parts],
         collisionFramePositions=[o for _, o in parts],
     )
-    vis = c.createVisualShapeArray(
+    vis = world.shape(
+        "createVisualShapeArray",
         [c.GEOM_BOX] * len(parts),
         halfExtents=[h for h, _ in parts],
         visualFramePositions=[o for _, o in parts],

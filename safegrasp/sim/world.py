@@ -70,6 +70,13 @@ class PhysicsConfig:
         return self.timestep * self.substeps
 
 
+def _freeze(value):
+    """A hashable copy of nested lists, tuples and numbers."""
+    if isinstance(value, (list, tuple)):
+        return tuple(_freeze(v) for v in value)
+    return float(value) if isinstance(value, (int, float, np.floating)) else value
+
+
 @contextlib.contextmanager
 def _quiet_stdout():
     """Silence C-level writes to stdout (file descriptor 1) inside the block."""
@@ -113,6 +120,7 @@ class World:
             self.client = _Client(connection_mode=p.DIRECT)
         self.client.setAdditionalSearchPath(pybullet_data.getDataPath())
         self.bodies: dict[str, int] = {}
+        self._shapes: dict[tuple, int] = {}
         self._closed = False
         self.reset()
 
@@ -130,6 +138,19 @@ class World:
         )
         c.configureDebugVisualizer(c.COV_ENABLE_GUI, 0)
         self.bodies.clear()
+        self._shapes.clear()
+
+    def shape(self, create: str, *args, **kwargs) -> int:
+        """A collision or visual shape made by ``client.<create>(*args, **kwargs)``, made once.
+
+        PyBullet keeps a shape alive after the bodies that use it are removed,
+        so bodies rebuilt at every reset must share their shapes or memory
+        grows without bound (about 12 kB a reset, seen in the soak test).
+        """
+        key = (create, _freeze(args), _freeze(sorted(kwargs.items())))
+        if key not in self._shapes:
+            self._shapes[key] = getattr(self.client, create)(*args, **kwargs)
+        return self._shapes[key]
 
     def add(self, name: str, body_id: int) -> int:
         """Register ``body_id`` under ``name`` and return it."""

@@ -9,6 +9,7 @@ transfer (§5.5).
 
 from __future__ import annotations
 
+import hashlib
 import json
 from pathlib import Path
 
@@ -116,14 +117,36 @@ def evaluate(
     if episodes < 1:
         raise ValueError(f"episodes={episodes} must be >= 1")
     actor, cfg = load_policy(run_dir)
+    policy_id = _policy_id(run_dir)
+    path = run_dir / "episodes.jsonl"
+    previous = read_records(path) if path.is_file() else []
     records: list[dict] = []
     for name in objects:
-        records += run_episodes(actor, cfg, name, episodes, seed, stochastic)
-    write_text(run_dir / "episodes.jsonl", "".join(json.dumps(r) + "\n" for r in records))
+        # An interrupted evaluation resumes: an object already done with this
+        # policy, these seeds and this mode is not run again.
+        done = [
+            r
+            for r in previous
+            if r["object"] == name
+            and r.get("policy_id") == policy_id
+            and r.get("stochastic") == stochastic
+        ]
+        if sorted(r["seed"] for r in done) == list(range(seed, seed + episodes)):
+            records += sorted(done, key=lambda r: r["seed"])
+        else:
+            fresh = run_episodes(actor, cfg, name, episodes, seed, stochastic)
+            records += [{**r, "policy_id": policy_id, "stochastic": stochastic} for r in fresh]
+        write_text(path, "".join(json.dumps(r) + "\n" for r in records))  # after every object
     result = metrics_from_records(records, cfg, episodes, seed, stochastic)
     write_json(run_dir / "eval.json", result)
     write_text(run_dir / "eval.md", eval_markdown(result))
     return result
+
+
+def _policy_id(run_dir: Path) -> str:
+    """A fingerprint of the policy file evaluated, so stale records are never reused."""
+    name = FINAL if (run_dir / FINAL).is_file() else CHECKPOINT
+    return hashlib.sha256((run_dir / name).read_bytes()).hexdigest()[:16]
 
 
 def metrics_from_records(

@@ -80,3 +80,23 @@ def test_checkpoint_that_would_run_code_is_refused_and_nothing_runs(tmp_path, mo
     with pytest.raises(CheckpointError, match="run code on load"):
         load_checkpoint(tmp_path / "evil.pt")
     assert not (tmp_path / "EXPLOITED").exists()
+
+
+def test_interrupted_evaluation_resumes_without_redoing_finished_objects(tiny_run, monkeypatch):
+    import safegrasp.evaluate as ev
+
+    evaluate(tiny_run, objects=["cube"], episodes=2, seed=7)  # as if stopped after the cube
+    calls = []
+    real = ev.run_episodes
+
+    def counting(actor, cfg, name, *args, **kwargs):
+        calls.append(name)
+        return real(actor, cfg, name, *args, **kwargs)
+
+    monkeypatch.setattr(ev, "run_episodes", counting)
+    result = evaluate(tiny_run, objects=["cube", "teacup"], episodes=2, seed=7)
+    assert calls == ["teacup"]  # the cube was not run again
+    assert set(result["objects"]) == {"cube", "teacup"}
+    calls.clear()
+    evaluate(tiny_run, objects=["cube"], episodes=2, seed=8)  # other seeds: run again
+    assert calls == ["cube"]

@@ -262,11 +262,17 @@ def main(argv: list[str] | None = None) -> None:
         except (ValueError, FileNotFoundError) as exc:
             raise SystemExit(f"safegrasp {argv[0]}: error: {exc}") from None
         return
+    if not argv or argv[0] in ("-h", "--help"):
+        print(
+            "safegrasp train [--config FILE] [--resume RUN_DIR] [fields]: train ppo, cppo or pid"
+            " (safegrasp train --help lists the fields)\n"
+        )
     subcommands = {
         "demo": Demo,
         "eval": Eval,
         "compare": Compare,
         "render": Render,
+        "sweep": Sweep,
         "report": Report,
     }
     cmd = tyro.extras.subcommand_cli_from_dict(subcommands, args=argv, prog="safegrasp")

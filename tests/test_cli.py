@@ -1,0 +1,38 @@
+"""The safegrasp command wires every subcommand."""
+
+import json
+
+import pytest
+
+from safegrasp.cli import main
+
+
+def test_help_lists_every_subcommand(capsys):
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    out = capsys.readouterr().out
+    for name in ("train", "demo", "eval", "compare", "render", "sweep", "report"):
+        assert name in out, name
+
+
+def test_sweep_then_report_from_the_command_line(tmp_path, capsys):
+    sweep = tmp_path / "s.toml"
+    sweep.write_text(
+        'algos = ["ppo"]\nseeds = [0]\nepochs = 1\nsteps_per_epoch = 40\nmax_ep_len = 20\n'
+        'num_envs = 1\nvector = "sync"\ntensorboard = false\nepisodes = 1\nobjects = ["cube"]\n'
+    )
+    out = tmp_path / "out"
+    main(["sweep", str(sweep), "--out", str(out), "--max-parallel", "1"])
+    assert json.loads((out / "sweep.json").read_text())["results"][0]["status"] == "done"
+    main(["report", str(out)])
+    assert "Table 2" in capsys.readouterr().out
+    assert (out / "report.html").is_file()
+
+
+def test_train_reports_a_bad_value_without_a_traceback(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["train", "--steps-per-epoch", "999", "--run-dir", "/nonexistent/never"])
+    assert exc.value.code != 0
+    captured = capsys.readouterr()
+    text = captured.out + captured.err  # tyro boxes the message over two lines
+    assert "steps_per_epoch=999 must be a multiple of" in text and "num_envs=2" in text

@@ -9,6 +9,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.ticker import FuncFormatter  # noqa: E402
 
 from safegrasp.logger import read_csv  # noqa: E402
 
@@ -77,6 +78,7 @@ def learning_curves(
     for ax in axes:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
+        ax.xaxis.set_major_formatter(FuncFormatter(lambda x, _: f"{x / 1000:.0f}k"))
     fig.suptitle(
         f"PPO vs cPPO on PandaLift-v0 (paper Figure 4); moving average over {window} epochs"
     )

@@ -48,7 +48,7 @@ def test_report_numbers_equal_the_fixtures(tmp_path):
     data = json.loads((tmp_path / "out" / "report.json").read_text())
     assert data["table2"]["ppo"]["mean"] == pytest.approx(20.0)  # (15 + 25) / 2
     assert data["table2"]["cppo"]["mean"] == pytest.approx(3.0)
-    assert data["table2"]["ppo"]["final_train_success"] == pytest.approx(0.75)
+    assert data["table2"]["ppo"]["train_success_last10"] == pytest.approx(0.375)  # (0.25 + 0.5) / 2
     assert data["transfer"]["ppo"]["cube"]["success_rate"] == pytest.approx(2 / 3)
     assert data["transfer"]["ppo"]["soap"]["successes"] == 1
     assert "| PPO | 2 | 20.00" in md and "13.11" in md and "10.96" in md

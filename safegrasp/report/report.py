@@ -33,7 +33,7 @@ def training_cost(run_dir: Path) -> float:
 def table2(runs: dict[str, list[Path]]) -> tuple[str, dict]:
     """Table 2 (average cost per run, mean and 95% CI across seeds) beside the paper's."""
     lines = [
-        "| algorithm | seeds | average cost per run (95% CI) | paper | final success (train) | "
+        "| algorithm | seeds | average cost per run (95% CI) | paper | train success, last 10 epochs | "
         "cost rate (avg regret) |",
         "| --- | --- | --- | --- | --- | --- |",
     ]
@@ -41,15 +41,16 @@ def table2(runs: dict[str, list[Path]]) -> tuple[str, dict]:
     for algo, dirs in runs.items():
         costs = [training_cost(d) for d in dirs]
         m, lo, hi = mean_ci(costs)
-        last = [read_csv(Path(d) / "progress.csv")[-1] for d in dirs]
-        succ = mean_ci([r["SuccessRate"] for r in last])[0]
-        rate = mean_ci([r["CostRate"] for r in last])[0]
+        rows = [read_csv(Path(d) / "progress.csv") for d in dirs]
+        # Training success over the last 10 epochs (an epoch holds two episodes).
+        succ = mean_ci([float(np.nanmean([x["SuccessRate"] for x in r[-10:]])) for r in rows])[0]
+        rate = mean_ci([r[-1]["CostRate"] for r in rows])[0]
         data[algo] = {
             "seeds": len(dirs),
             "mean": m,
             "ci95": [lo, hi],
             "per_seed": costs,
-            "final_train_success": succ,
+            "train_success_last10": succ,
             "cost_rate": rate,
         }
         paper = PAPER_TABLE2.get(algo)

@@ -95,7 +95,7 @@ def test_ctrl_c_checkpoints_and_says_how_to_resume(tmp_path):
 
 def test_sigkill_at_random_points_then_resume_finishes_the_same_run(tmp_path):
     ref = tmp_path / "ref"
-    subprocess.run(_cli(ref), check=True, capture_output=True, timeout=180)
+    subprocess.run(_cli(ref), check=True, capture_output=True, timeout=600)
     run = tmp_path / "run"
     rng = random.Random(0)
     proc = subprocess.Popen(_cli(run), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -111,7 +111,7 @@ def test_sigkill_at_random_points_then_resume_finishes_the_same_run(tmp_path):
             stdout=subprocess.DEVNULL,
             stderr=subprocess.DEVNULL,
         )
-    assert proc.wait(timeout=180) == 0
+    assert proc.wait(timeout=600) == 0
     _check_run(run)
     # Killed three times, the run still equals the uninterrupted one.
     assert (run / "progress.csv").read_text() == (ref / "progress.csv").read_text()

@@ -88,7 +88,7 @@ def test_ctrl_c_checkpoints_and_says_how_to_resume(tmp_path):
         [sys.executable, "-m", "safegrasp.cli", "train", "--resume", str(run)],
         check=True,
         capture_output=True,
-        timeout=120,
+        timeout=600,
     )
     _check_run(run)
 

@@ -113,17 +113,27 @@ def main() -> None:
         )
     result = {"ours": table}
     if not args.no_sb3:
-        s = sb3(0, args.sb3_steps or args.steps)
+        budget = args.sb3_steps or args.steps
+        s = sb3(0, budget)
         if s is None:
             print("\nstable-baselines3 not installed: `pip install stable-baselines3` to compare")
         else:
-            mine = np.mean([r["wall"] for r in table["ppo"]])
+            # Ours on the same budget, measured right after SB3 in the same run.
+            import tempfile
+
+            with tempfile.TemporaryDirectory() as tmp:
+                cfg = replace(
+                    TrainConfig(), algo="ppo", epochs=budget // 1000, run_dir=tmp, tensorboard=False
+                )
+                t0 = time.perf_counter()
+                train(cfg, progress=False)
+                mine = budget / (time.perf_counter() - t0)
             print(
-                f"\nSB3 PPO (seed 0): wall {s['wall']:.0f} s, {s['sps']:.0f} steps/s overall; "
-                f"ours (ppo): {args.steps / mine:.0f} steps/s overall; "
-                f"ratio ours / SB3 = {(args.steps / mine) / s['sps']:.2f}"
+                f"\n{budget} steps, seed 0, 2 workers, rollouts and updates: SB3 PPO "
+                f"{s['sps']:.0f} steps/s, ours (ppo) {mine:.0f} steps/s; "
+                f"ratio ours / SB3 = {mine / s['sps']:.2f}"
             )
-            result["sb3"] = s
+            result["sb3"] = {**s, "ours_sps": mine}
     (out / "learning_bench.json").write_text(json.dumps(result, indent=2))
 
 

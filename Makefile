@@ -21,7 +21,9 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(PY) -m pytest
 
+# Bench-only baselines (no dependency of safegrasp): panda-gym for the env ratio.
 bench: $(STAMP)
+	$(PIP) install --quiet -c constraints.txt panda-gym
 	$(PY) benchmarks/env_throughput.py
 
 lint: $(STAMP)

@@ -156,25 +156,20 @@ class SafeGraspEnv(gym.Env):
     def step(self, action):
         a = self._check_action(action)
         cfg = self.config
-        held = bool(np.all(self.forces > cfg.grip.contact_threshold))
-        target = np.clip(
-            self.panda.ee_position() + a[:3] * cfg.action_scale, self._ws_low, self._ws_high
-        )
+        held = self._fingers_touching() == 2
+        ee = self.panda.ee_position()
+        target = np.clip(ee + a[:3] * cfg.action_scale, self._ws_low, self._ws_high)
         self.panda.move_to(target, yaw=self._target_yaw(held, self.panda.yaw))
-        close = bool(a[3] > 0)
+        close, force = bool(a[3] > 0), cfg.panda.finger_force
         if cfg.uses("adaptive"):
-            close = self.gripper.should_close(
-                close, self._grasp_target() - self.panda.ee_position()
-            )
-        if close and cfg.uses("adaptive"):
-            force = self.gripper.force(
-                self.forces,
-                self.geom.mass or self.spec_obj.mass,
-                self.geom.friction or self.spec_obj.friction,
-                self.validator.slipping,
-            )
-        else:
-            force = cfg.panda.finger_force
+            close = self.gripper.should_close(close, self._grasp_target() - ee)
+            if close:
+                force = self.gripper.force(
+                    self.forces,
+                    self.geom.mass or self.spec_obj.mass,
+                    self.geom.friction or self.spec_obj.friction,
+                    self.validator.slipping,
+                )
         self.panda.set_gripper(close, force)
 
         touched = [False]
@@ -205,19 +200,19 @@ class SafeGraspEnv(gym.Env):
         self.forces = self.panda.finger_contact_forces("object")
         ee = self.panda.ee_position()
         validated = self.validator.update(self.forces, self.geom.center - ee)
-        grasped = (
-            validated
-            if cfg.uses("validation")
-            else bool(np.all(self.forces > cfg.grip.contact_threshold))
-        )
+        n_touch = self._fingers_touching()
+        grasped = validated if cfg.uses("validation") else n_touch == 2
         self.grasped = grasped
         success = self._success(ee, grasped)
         self._update_phase(ee, success)
-        n_touch = int(np.sum(self.forces > cfg.grip.contact_threshold))
         terms = reward_terms(cfg.reward, self.memory, self._distance(ee), n_touch, grasped, success)
         self._last_obs = self._observe()
         info = self._info(cost=cost, success=success, terms=terms)
         return self._last_obs.copy(), float(sum(terms.values())), success, False, info
+
+    def _fingers_touching(self) -> int:
+        """How many fingers (0, 1, 2) touched the object at the last step."""
+        return int(np.sum(self.forces > self.config.grip.contact_threshold))
 
     def _check_action(self, action) -> np.ndarray:
         a = np.asarray(action)

@@ -127,6 +127,8 @@ class Render:
     """Without a run: 'scripted' or 'random'."""
     env: str = "safegrasp/PandaLift-v0"
     """Environment without a run."""
+    stochastic: bool = False
+    """A run's policy samples its actions (seeded) instead of acting on its mean."""
 
     def run(self) -> None:
         from safegrasp.render import record, save_video
@@ -138,6 +140,7 @@ class Render:
             self.seed,
             self.policy,
             self.env,
+            stochastic=self.stochastic,
         )
         print(f"{save_video(frames, Path(self.out))}: {len(frames)} frames; {summary}")
 

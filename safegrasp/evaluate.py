@@ -15,7 +15,7 @@ from pathlib import Path
 
 import torch
 
-from safegrasp.algos import GaussianActor, NormalizedActor, RunningNormalizer
+from safegrasp.algos import NormalizedActor, RunningNormalizer, make_actor
 from safegrasp.checkpoint import CheckpointError, load_checkpoint, write_json, write_text
 from safegrasp.metrics import fmt, summarize
 from safegrasp.sim import OBJECT_NAMES
@@ -39,8 +39,9 @@ def load_policy(run_dir: Path) -> tuple[NormalizedActor, TrainConfig]:
     else:
         raise CheckpointError(f"{run_dir} has no {FINAL} or {CHECKPOINT} to evaluate")
     cfg = TrainConfig.from_dict(state["config"])
-    actor = GaussianActor(
-        int(state["obs_dim"]), int(state["act_dim"]), cfg.ppo.hidden_sizes, cfg.ppo.log_std_init
+    obs_dim = int(state["obs_dim"])
+    actor = make_actor(
+        obs_dim, int(state["act_dim"]), cfg.ppo.hidden_sizes, cfg.ppo.log_std_init, *cfg.experts
     )
     try:
         actor.load_state_dict(actor_state)
@@ -51,7 +52,7 @@ def load_policy(run_dir: Path) -> tuple[NormalizedActor, TrainConfig]:
     actor.eval()
     norm = None
     if state.get("obs_norm") is not None:
-        norm = RunningNormalizer(int(state["obs_dim"]))
+        norm = cfg.normalizer(obs_dim) or RunningNormalizer(obs_dim)
         norm.load_state_dict(state["obs_norm"])
     return NormalizedActor(actor, norm), cfg
 

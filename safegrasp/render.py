@@ -33,8 +33,12 @@ def record(
     policy: str = "scripted",
     env_id: str = "safegrasp/PandaLift-v0",
     frame_skip: int = 2,
+    stochastic: bool = False,
 ) -> tuple[list[np.ndarray], list[dict]]:
-    """Frames of ``episodes`` seeded episodes and one summary dict per episode."""
+    """Frames of ``episodes`` seeded episodes and one summary dict per episode.
+
+    ``stochastic``: a run's policy samples its actions (from a generator seeded
+    with ``seed``) instead of acting on its mean."""
     import gymnasium as gym
 
     from safegrasp.envs import task_of
@@ -46,15 +50,16 @@ def record(
 
         actor, cfg = load_policy(Path(run_dir))
         env = make_env(cfg, render_mode="rgb_array", object=object_name)
-        label = f"{cfg.algo} policy"
+        label = f"{cfg.algo} policy" + (" (sampled)" if stochastic else "")
+        gen = torch.Generator().manual_seed(seed)
 
         def act(obs):
             with torch.no_grad():
-                return (
-                    actor.distribution(torch.as_tensor(obs, dtype=torch.float32)[None])
-                    .mean[0]
-                    .numpy()
-                )
+                dist = actor.distribution(torch.as_tensor(obs, dtype=torch.float32)[None])
+                a = dist.mean
+                if stochastic:
+                    a = a + dist.stddev * torch.randn(a.shape, generator=gen)
+                return a[0].numpy()
     else:
         env = gym.make(env_id, object=object_name, obs_mode="full", render_mode="rgb_array")
         if policy not in ("scripted", "random"):
@@ -72,10 +77,11 @@ def record(
             env.action_space.seed(seed + ep)
             if run_dir is None:
                 scripted.reset()
-            cost, t, done = 0.0, 0, False
+            cost, ret, t, done = 0.0, 0.0, 0, False
             while not done:
-                obs, _, term, trunc, info = env.step(act(obs))
+                obs, reward, term, trunc, info = env.step(act(obs))
                 cost += info["cost"]
+                ret += float(reward)
                 t += 1
                 done = term or trunc
                 if t % frame_skip == 0 or done:
@@ -85,7 +91,13 @@ def record(
                     )
                     frames.append(annotate(env.render(), text))
             summaries.append(
-                {"episode": ep, "steps": t, "cost": cost, "success": bool(info["is_success"])}
+                {
+                    "episode": ep,
+                    "steps": t,
+                    "cost": cost,
+                    "return": ret,
+                    "success": bool(info["is_success"]),
+                }
             )
     finally:
         env.close()

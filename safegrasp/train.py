@@ -29,6 +29,7 @@ from safegrasp.logger import EpochLogger
 
 CHECKPOINT = "checkpoint.pt"
 FINAL = "final.pt"
+POLICIES = ("flat", "hierarchical")
 
 
 @dataclass(frozen=True)
@@ -67,6 +68,9 @@ class TrainConfig:
     """Threads for torch's updates; 0: the cores the env workers leave (sweeps set it)."""
     normalize_obs: bool = False
     """Normalise observations with running statistics (kept in the checkpoint); the paper does not."""
+    policy: str = "flat"
+    """flat (one network) or hierarchical (one network per phase, chosen by the
+    coordinator's phase; each phase rewarded by its own terms; needs obs_mode full)."""
 
     def __post_init__(self) -> None:
         if self.algo not in ALGOS:
@@ -82,6 +86,15 @@ class TrainConfig:
             raise ValueError(
                 f"steps_per_epoch={self.steps_per_epoch} must be a multiple of num_envs={self.num_envs}"
             )
+        if self.policy not in POLICIES:
+            raise ValueError(f"policy={self.policy!r}; allowed: {list(POLICIES)}")
+        if self.policy == "hierarchical" and not (
+            self.env.startswith("safegrasp/") and self.obs_mode == "full"
+        ):
+            raise ValueError(
+                f"policy='hierarchical' needs a safegrasp env with obs_mode='full' (the phase "
+                f"is in the full observation); got env={self.env!r}, obs_mode={self.obs_mode!r}"
+            )
         if self.env.startswith("safegrasp/"):
             from safegrasp.envs import EnvConfig, task_of
 
@@ -91,6 +104,25 @@ class TrainConfig:
                 obs_mode=self.obs_mode,
                 grasp_mechanics=tuple(self.grasp_mechanics),
             )
+
+    @property
+    def experts(self) -> tuple[int, int]:
+        """(networks, observation column that selects one): (1, -1) for a flat
+        policy, (phases of the task, the phase entry) for a hierarchical one."""
+        if self.policy == "flat":
+            return 1, -1
+        from safegrasp.envs import task_of
+        from safegrasp.envs.observation import index
+        from safegrasp.envs.phases import TASK_PHASES
+
+        return len(TASK_PHASES[task_of(self.env)]), index("full")["phase"]
+
+    def normalizer(self, obs_dim: int) -> RunningNormalizer | None:
+        """The run's observation normaliser (the expert-selecting entry passes through)."""
+        if not self.normalize_obs:
+            return None
+        column = self.experts[1]
+        return RunningNormalizer(obs_dim, passthrough=(column,) if column >= 0 else ())
 
     @property
     def path(self) -> Path:
@@ -139,7 +171,10 @@ def make_env(cfg: TrainConfig, render_mode: str | None = None, **overrides) -> g
     kwargs: dict = {"max_episode_steps": cfg.max_ep_len}
     if cfg.env.startswith("safegrasp/"):
         kwargs.update(
-            object=cfg.object, obs_mode=cfg.obs_mode, grasp_mechanics=tuple(cfg.grasp_mechanics)
+            object=cfg.object,
+            obs_mode=cfg.obs_mode,
+            grasp_mechanics=tuple(cfg.grasp_mechanics),
+            phase_rewards=cfg.policy == "hierarchical",
         )
         kwargs.update(overrides)
         if render_mode:
@@ -200,8 +235,8 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
     envs = _make_vector(cfg)
     obs_dim = int(np.prod(envs.single_observation_space.shape))
     act_dim = int(np.prod(envs.single_action_space.shape))
-    learner = PPOLagrangian(obs_dim, act_dim, cfg.algo, cfg.ppo)
-    norm = RunningNormalizer(obs_dim) if cfg.normalize_obs else None
+    learner = PPOLagrangian(obs_dim, act_dim, cfg.algo, cfg.ppo, *cfg.experts)
+    norm = cfg.normalizer(obs_dim)
     totals = {"steps": 0, "cost": 0.0, "faults": 0}
     if state is not None:
         learner.load_state_dict(state["learner"])
@@ -291,24 +326,34 @@ def _rollout(cfg, envs, learner, buf, epoch, totals, norm=None) -> dict:
     obs = scale(raw)
     ep_ret, ep_cost, ep_len = np.zeros(N), np.zeros(N), np.zeros(N, dtype=int)
     done_ret, done_cost, done_len, done_success = [], [], [], []
+    pending = np.zeros(N, dtype=bool)  # envs whose last step bootstraps from this obs
     for t in range(buf.steps):
         obs_t = torch.as_tensor(obs, dtype=torch.float32)
         act, logp, v, vc = learner.ac.step(obs_t)
+        if pending.any():  # v(s_t) is the bootstrap of step t-1: no second forward pass
+            buf.set_next_values(t - 1, pending, v.numpy(), vc.numpy())
         next_raw, rew, term, trunc, infos = envs.step(act.numpy())
         ended = np.asarray(term) | np.asarray(trunc)
         cost = _from_final(infos, "cost", ended)
         success = _from_final(infos, "is_success", ended)
         faults = _from_final(infos, "sim_fault", ended)
         buf.store(obs, act.numpy(), logp.numpy(), rew, cost, v.numpy(), vc.numpy())
-        real_next = np.array(next_raw, dtype=np.float32, copy=True)
-        if "final_obs" in infos:
-            for i in np.flatnonzero(np.asarray(infos["_final_obs"]) & ended):
-                real_next[i] = infos["final_obs"][i]
-        nv, nvc = learner.ac.values(torch.as_tensor(scale(real_next)))
-        nv, nvc = nv.numpy().copy(), nvc.numpy().copy()
+        last = t == buf.steps - 1
+        cut = ended.copy() if not last else np.ones(N, dtype=bool)
+        # Values now only where the next state is not the next step's: a finished
+        # episode (its final observation) or the epoch's end.
+        nv, nvc = np.zeros(N), np.zeros(N)
+        now = np.flatnonzero(cut)
+        if now.size:
+            real_next = np.array(next_raw, dtype=np.float32, copy=True)
+            if "final_obs" in infos:
+                for i in np.flatnonzero(np.asarray(infos["_final_obs"]) & ended):
+                    real_next[i] = infos["final_obs"][i]
+            v_now, vc_now = learner.ac.values(torch.as_tensor(scale(real_next[now])))
+            nv[now], nvc[now] = v_now.numpy(), vc_now.numpy()
         nv[np.asarray(term)], nvc[np.asarray(term)] = 0.0, 0.0  # termination: no bootstrap
-        cut = ended.copy() if t < buf.steps - 1 else np.ones(N, dtype=bool)
         buf.set_next(t, nv, nvc, cut)
+        pending = ~cut
         ep_ret += rew
         ep_cost += cost
         ep_len += 1

@@ -178,3 +178,38 @@ def test_running_normaliser_matches_batch_statistics():
     np.testing.assert_allclose(norm.var, data.var(0), rtol=1e-3)
     z = norm(data)
     assert abs(float(z.mean())) < 1e-3 and abs(float(z.std()) - 1.0) < 1e-2
+
+
+def test_experts_route_each_observation_to_its_own_networks():
+    from safegrasp.algos.networks import ExpertGaussianActor
+
+    torch.manual_seed(0)
+    ac = ActorCritic(3, 2, (8,), -0.5, experts=3, expert_column=2)
+    assert isinstance(ac.pi, ExpertGaussianActor)
+    obs = torch.tensor([[0.1, 0.2, 0.0], [0.1, 0.2, 1.0], [0.1, 0.2, 2.0]])
+    before = ac.pi.distribution(obs).mean.clone()
+    with torch.no_grad():  # change expert 1 only: only the second row may move
+        for p in ac.pi.mu.members[1].parameters():
+            p.add_(1.0)
+        ac.pi.log_std[1].add_(1.0)
+    dist = ac.pi.distribution(obs)
+    assert torch.equal(dist.mean[[0, 2]], before[[0, 2]])
+    assert not torch.allclose(dist.mean[1], before[1])
+    assert torch.allclose(dist.stddev[1], torch.full((2,), math.exp(0.5)))
+    assert torch.allclose(dist.stddev[0], torch.full((2,), math.exp(-0.5)))
+    # a gradient from expert 0's samples reaches expert 0 alone
+    ac.v(obs[:1]).sum().backward()
+    assert ac.v.members[0][0].weight.grad.abs().sum() > 0
+    unused = ac.v.members[1][0].weight.grad
+    assert unused is None or unused.abs().sum() == 0
+    with pytest.raises(ValueError, match="expert_column=7"):
+        ActorCritic(3, 2, (8,), -0.5, experts=2, expert_column=7)
+
+
+def test_normaliser_passes_the_selector_entry_through():
+    from safegrasp.algos import RunningNormalizer
+
+    norm = RunningNormalizer(2, passthrough=(1,))
+    norm.update(np.array([[10.0, 0.0], [20.0, 2.0], [30.0, 4.0]]))
+    z = norm(np.array([[20.0, 2.0]]))
+    assert z[0, 0] == pytest.approx(0.0, abs=1e-3) and z[0, 1] == 2.0

@@ -69,7 +69,14 @@ def test_random_rollouts_stay_in_space_with_binary_cost(env_id):
         assert env.observation_space.contains(obs), (t, obs)
         assert np.isfinite(reward)
         assert info["cost"] in (0.0, 1.0)
-        assert set(info["reward_terms"]) == {"distance", "contact", "success"}
+        assert set(info["reward_terms"]) == {
+            "approach",
+            "task",
+            "precision",
+            "push",
+            "contact",
+            "success",
+        }
         assert reward == pytest.approx(sum(info["reward_terms"].values()))
         if term or trunc:
             obs, info = env.reset()
@@ -175,7 +182,7 @@ def test_stalling_never_beats_finishing():
     for _ in range(200):
         _, _, term, trunc, info = env.step(np.array([0.0, 0.0, -1.0, 1.0]))
         t = info["reward_terms"]
-        assert t["distance"] <= 0.0
+        assert max(t["approach"], t["task"], t["precision"], t["push"]) <= 0.0
         total_positive += max(t["contact"], 0.0) + t["success"]
         if term or trunc:
             break

@@ -100,3 +100,15 @@ def test_interrupted_evaluation_resumes_without_redoing_finished_objects(tiny_ru
     calls.clear()
     evaluate(tiny_run, objects=["cube"], episodes=2, seed=8)  # other seeds: run again
     assert calls == ["cube"]
+
+
+def test_a_sampled_video_is_reproducible_and_differs_from_the_mean(tiny_run):
+    from safegrasp.render import record
+
+    def returns(stochastic):
+        _, summary = record(tiny_run, "cube", 1, seed=2, frame_skip=25, stochastic=stochastic)
+        return [s["return"] for s in summary]
+
+    sampled = returns(True)
+    assert sampled == returns(True)
+    assert sampled != returns(False)

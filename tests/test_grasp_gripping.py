@@ -42,7 +42,7 @@ def test_bad_bounds_are_refused():
 
 
 def test_close_command_waits_for_proximity_then_latches():
-    g = AdaptiveGripper(GripConfig(proximity_xy=0.02, proximity_z=0.025))
+    g = AdaptiveGripper(GripConfig(proximity_xy=0.02, proximity_z=0.025, release_steps=1))
     far = np.array([0.1, 0.0, 0.0])
     near = np.array([0.01, 0.01, -0.01])
     assert not g.should_close(True, far)  # too far: stay open

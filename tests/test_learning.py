@@ -107,3 +107,42 @@ def test_normaliser_statistics_are_checkpointed_and_resume_exactly(tmp_path):
     policy, _ = load_policy(tmp_path / "full")
     assert policy.normalizer is not None
     assert float(policy.normalizer.mean[0]) == pytest.approx(float(state["mean"][0]))
+
+
+def _lift_config(run_dir, epochs, policy="hierarchical"):
+    return TrainConfig(
+        env="safegrasp/PandaLift-v0",
+        obs_mode="full",
+        policy=policy,
+        normalize_obs=True,
+        epochs=epochs,
+        steps_per_epoch=100,
+        max_ep_len=50,
+        num_envs=2,
+        vector="sync",
+        run_dir=str(run_dir),
+        tensorboard=False,
+        ppo=PPOConfig(train_pi_iters=5, train_v_iters=5),
+    )
+
+
+def test_a_hierarchical_run_saves_loads_and_resumes_like_a_flat_one(tmp_path):
+    from safegrasp.algos.networks import ExpertGaussianActor
+    from safegrasp.evaluate import load_policy, run_episodes
+
+    train(_lift_config(tmp_path / "full", 3), progress=False)
+    train(_lift_config(tmp_path / "part", 2), progress=False)
+    train(_lift_config(tmp_path / "part", 3), resume=True, progress=False)
+    full = (tmp_path / "full" / "progress.csv").read_text()
+    assert full == (tmp_path / "part" / "progress.csv").read_text()
+    policy, cfg = load_policy(tmp_path / "full")
+    assert isinstance(policy.actor, ExpertGaussianActor) and policy.actor.log_std.shape == (3, 4)
+    assert policy.normalizer.passthrough == [cfg.experts[1]]
+    assert len(run_episodes(policy, cfg, "cube", episodes=1, seed=0)) == 1
+
+
+def test_hierarchical_needs_the_full_observation():
+    with pytest.raises(ValueError, match="obs_mode='full'"):
+        TrainConfig(policy="hierarchical", obs_mode="paper")
+    with pytest.raises(ValueError, match="policy='tree'"):
+        TrainConfig(policy="tree")

@@ -25,6 +25,10 @@ def test_place_phases():
     assert c.name == "carry"
     c.update(True, True, True, False)
     assert c.name == "release"
+    c.update(False, False, True, False)  # let go above the goal: no retry
+    assert c.name == "release" and c.retries == 0
+    c.update(False, False, False, False)  # knocked off the goal: start again
+    assert c.name == "approach"
 
 
 def test_dropping_the_object_in_the_env_counts_a_retry():
@@ -41,3 +45,21 @@ def test_dropping_the_object_in_the_env_counts_a_retry():
         obs, _, _, _, info = env.step(np.array([0.0, 0.0, 0.0, -1.0]))
     assert info["phase"] in ("approach", "grasp")
     assert info["retries"] == 1
+
+
+def test_phase_rewards_follow_the_acting_phase_through_a_scripted_lift():
+    from safegrasp.envs.rewards import PHASE_TERMS
+
+    env = gym.make("safegrasp/PandaLift-v0", obs_mode="full", phase_rewards=True)
+    obs, info = env.reset(seed=1)
+    policy, acting, seen = ScriptedGrasp("full"), info["phase"], set()
+    for _ in range(200):
+        obs, reward, term, trunc, info = env.step(policy(obs))
+        assert set(info["reward_terms"]) == set(PHASE_TERMS[acting])
+        assert reward == sum(info["reward_terms"].values())
+        seen.add(acting)
+        acting = info["phase"]
+        if term or trunc:
+            break
+    assert term and info["is_success"]
+    assert seen == {"approach", "grasp", "lift"}

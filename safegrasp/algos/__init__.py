@@ -7,7 +7,7 @@ Nothing here knows the environment: any Gymnasium env that puts a cost in
 from safegrasp.algos.buffer import RolloutBuffer, compute_gae
 from safegrasp.algos.config import ALGOS, PPOConfig
 from safegrasp.algos.lagrange import FrozenPenalty, Lagrange, PIDLagrange
-from safegrasp.algos.networks import ActorCritic, GaussianActor
+from safegrasp.algos.networks import ActorCritic, GaussianActor, make_actor
 from safegrasp.algos.normalizer import NormalizedActor, RunningNormalizer
 from safegrasp.algos.ppo import PPOLagrangian, policy_loss
 
@@ -24,5 +24,6 @@ __all__ = [
     "RolloutBuffer",
     "RunningNormalizer",
     "compute_gae",
+    "make_actor",
     "policy_loss",
 ]

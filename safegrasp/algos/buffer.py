@@ -67,6 +67,12 @@ class RolloutBuffer:
         self.data["next_val"][t], self.data["next_cval"][t] = next_val, next_cval
         self.ends[t] = ends
 
+    def set_next_values(self, t: int, envs, next_val, next_cval) -> None:
+        """The bootstrap values of step ``t`` for the environments selected by ``envs``
+        (a mask or indices) from arrays over all environments."""
+        self.data["next_val"][t, envs] = np.asarray(next_val)[envs]
+        self.data["next_cval"][t, envs] = np.asarray(next_cval)[envs]
+
     def finish(
         self, gamma: float, lam: float, cost_gamma: float, cost_lam: float
     ) -> dict[str, torch.Tensor]:

@@ -34,14 +34,101 @@ class GaussianActor(nn.Module):
         return self.distribution(obs).log_prob(act).sum(-1)
 
 
-class ActorCritic(nn.Module):
-    """The policy and the two critics (reward value ``v``, cost value ``vc``)."""
+def expert_index(obs: torch.Tensor, column: int, count: int) -> torch.Tensor:
+    """The expert of each observation: entry ``column`` rounded, clipped to ``[0, count)``."""
+    return obs[..., column].round().clamp(0, count - 1).long()
 
-    def __init__(self, obs_dim: int, act_dim: int, hidden: tuple[int, ...], log_std_init: float):
+
+class Experts(nn.Module):
+    """``count`` networks of the same shape; each observation is passed to the one its
+    entry ``column`` names (a hard mixture: an expert learns only from its own inputs)."""
+
+    def __init__(self, members: list[nn.Module], column: int) -> None:
         super().__init__()
-        self.pi = GaussianActor(obs_dim, act_dim, hidden, log_std_init)
-        self.v = mlp([obs_dim, *hidden, 1])
-        self.vc = mlp([obs_dim, *hidden, 1])
+        self.members = nn.ModuleList(members)
+        self.column = column
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        flat = obs.reshape(-1, obs.shape[-1])
+        idx = expert_index(flat, self.column, len(self.members))
+        out = None
+        for k, member in enumerate(self.members):  # each expert sees only its own rows
+            rows = torch.nonzero(idx == k).squeeze(-1)
+            if rows.numel():
+                y = member(flat[rows])
+                if out is None:
+                    out = flat.new_zeros(flat.shape[0], y.shape[-1])
+                out = out.index_copy(0, rows, y)
+        return out.reshape(*obs.shape[:-1], out.shape[-1])
+
+
+class ExpertGaussianActor(GaussianActor):
+    """One :class:`GaussianActor` per expert (its own mean network and log std)."""
+
+    def __init__(
+        self,
+        obs_dim: int,
+        act_dim: int,
+        hidden: tuple[int, ...],
+        log_std_init: float,
+        count: int,
+        column: int,
+    ):
+        nn.Module.__init__(self)
+        self.mu = Experts([mlp([obs_dim, *hidden, act_dim]) for _ in range(count)], column)
+        self.log_std = nn.Parameter(torch.full((count, act_dim), float(log_std_init)))
+
+    def distribution(self, obs: torch.Tensor) -> Normal:
+        idx = expert_index(obs, self.mu.column, self.log_std.shape[0])
+        return Normal(self.mu(obs), self.log_std[idx].exp())
+
+
+def make_actor(
+    obs_dim: int,
+    act_dim: int,
+    hidden: tuple[int, ...],
+    log_std_init: float,
+    experts: int = 1,
+    expert_column: int = -1,
+) -> nn.Module:
+    """A :class:`GaussianActor`, or with ``experts > 1`` an :class:`ExpertGaussianActor`
+    choosing its expert by observation entry ``expert_column``."""
+    if experts < 1:
+        raise ValueError(f"experts={experts!r} must be an integer >= 1")
+    if experts == 1:
+        return GaussianActor(obs_dim, act_dim, hidden, log_std_init)
+    if not -obs_dim <= expert_column < obs_dim:
+        raise ValueError(f"expert_column={expert_column!r} is outside the {obs_dim} entries")
+    return ExpertGaussianActor(obs_dim, act_dim, hidden, log_std_init, experts, expert_column)
+
+
+class ActorCritic(nn.Module):
+    """The policy and the two critics (reward value ``v``, cost value ``vc``).
+
+    With ``experts > 1`` each of the three is a set of ``experts`` networks and
+    every observation is handled by the one named by its entry
+    ``expert_column`` (the hierarchical policy: one network per phase).
+    """
+
+    def __init__(
+        self,
+        obs_dim: int,
+        act_dim: int,
+        hidden: tuple[int, ...],
+        log_std_init: float,
+        experts: int = 1,
+        expert_column: int = -1,
+    ):
+        super().__init__()
+        self.pi = make_actor(obs_dim, act_dim, hidden, log_std_init, experts, expert_column)
+
+        def critic() -> nn.Module:
+            if experts == 1:
+                return mlp([obs_dim, *hidden, 1])
+            return Experts([mlp([obs_dim, *hidden, 1]) for _ in range(experts)], expert_column)
+
+        self.v = critic()
+        self.vc = critic()
 
     @torch.no_grad()
     def step(self, obs: torch.Tensor, deterministic: bool = False):

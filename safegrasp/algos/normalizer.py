@@ -16,11 +16,15 @@ from torch import nn
 class RunningNormalizer:
     """Mean and variance of a stream of vectors of size ``dim``."""
 
-    def __init__(self, dim: int, clip: float = 10.0, eps: float = 1e-8) -> None:
+    def __init__(
+        self, dim: int, clip: float = 10.0, eps: float = 1e-8, passthrough: tuple[int, ...] = ()
+    ) -> None:
+        """``passthrough``: entries left as they are (e.g. the one that selects an expert)."""
         self.mean = np.zeros(dim)
         self.var = np.ones(dim)
         self.count = 1e-4
         self.clip, self.eps = clip, eps
+        self.passthrough = list(passthrough)
 
     def update(self, batch: np.ndarray) -> None:
         """Fold a batch (n, dim) into the statistics."""
@@ -34,8 +38,10 @@ class RunningNormalizer:
         self.count = total
 
     def __call__(self, obs: np.ndarray) -> np.ndarray:
-        z = (np.asarray(obs, dtype=np.float64) - self.mean) / np.sqrt(self.var + self.eps)
-        return np.clip(z, -self.clip, self.clip).astype(np.float32)
+        x = np.asarray(obs, dtype=np.float64)
+        z = np.clip((x - self.mean) / np.sqrt(self.var + self.eps), -self.clip, self.clip)
+        z[..., self.passthrough] = x[..., self.passthrough]
+        return z.astype(np.float32)
 
     def state_dict(self) -> dict:
         return {

@@ -72,12 +72,27 @@ class PPOLagrangian:
     """The learner: networks, optimisers and the multiplier of one algorithm."""
 
     def __init__(
-        self, obs_dim: int, act_dim: int, algo: str = "cppo", config: PPOConfig | None = None
+        self,
+        obs_dim: int,
+        act_dim: int,
+        algo: str = "cppo",
+        config: PPOConfig | None = None,
+        experts: int = 1,
+        expert_column: int = -1,
     ) -> None:
+        """``experts > 1``: one set of networks per value of observation entry
+        ``expert_column`` (see :class:`ActorCritic`)."""
         self.cfg = config or PPOConfig()
         self.algo = algo
         self.multiplier = make_multiplier(algo, self.cfg)
-        self.ac = ActorCritic(obs_dim, act_dim, self.cfg.hidden_sizes, self.cfg.log_std_init)
+        self.ac = ActorCritic(
+            obs_dim,
+            act_dim,
+            self.cfg.hidden_sizes,
+            self.cfg.log_std_init,
+            experts,
+            expert_column,
+        )
         self.pi_opt = torch.optim.Adam(self.ac.pi.parameters(), lr=self.cfg.pi_lr)
         critics = list(self.ac.v.parameters()) + list(self.ac.vc.parameters())
         self.vf_opt = torch.optim.Adam(critics, lr=self.cfg.vf_lr)

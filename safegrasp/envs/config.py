@@ -79,7 +79,7 @@ class RewardConfig:
     """Weights of the paper's multi-step dense reward (§5.1), all named.
 
     Why finishing beats stalling: every per-step term is <= 0 (the distance
-    term, the slip penalty) and every positive term is paid at most once per
+    term, the slip and push penalties) and every positive term is paid at most once per
     episode (first two-finger contact, first validated grip, success), and
     success ends the episode. Any policy that stalls collects the same one-off
     bonuses at best, minus a non-positive amount each step, and never the
@@ -91,32 +91,54 @@ class RewardConfig:
     distance_cap: float = 5.0
     """The distance term is ``-min(distance_weight * dis, distance_cap)`` (paper: 5)."""
     pregrasp_height: float = 0.05
-    """The distance runs through a point this far (m) above the grasp point until aligned."""
-    align_tolerance: float = 0.015
-    """Horizontal offset (m) from the grasp point within which the approach goes straight."""
+    """Height (m) above the grasp point from which coming down is free (see
+    :func:`safegrasp.envs.rewards.approach_distance`)."""
+    low_approach: float = 2.0
+    """Extra distance per metre of horizontal offset at the grasp point's height
+    (fading to 0 at ``pregrasp_height``): the approach from above."""
+    precision: float = 0.5
+    """Weight of the near-goal term ``-precision * tanh(dis_approach / precision_scale)``
+    (ours): the linear distance alone changes by a hundredth per centimetre, too little
+    against the action noise to pull a policy the last few centimetres onto the grasp."""
+    precision_scale: float = 0.02
+    """Distance (m) over which the near-goal term rises to 76% of its weight."""
+    place_height: float = 0.06
+    """Place: height (m) above the goal from which the object comes down onto the
+    shelf; its distance to the goal is the same funnel (over the cabinet's wall)."""
     first_contact: float = 2.0
     """Paid once, the first time both fingers touch the object (paper: +2)."""
     stable_contact: float = 3.0
     """Paid once, the first time the grip is validated (paper: +3)."""
     slip: float = -2.0
-    """Per step of persistent one-finger contact (paper: -2)."""
+    """Per step of persistent one-finger contact while the fingers close (paper: -2)."""
     slip_steps: int = 3
     """Steps of one-finger contact before it counts as persistent."""
     contact_lost: float = -1.0
     """When an established (validated) grip is lost (paper: -1)."""
     success: float = 5.0
     """Paid once when the task is done: lifted above the threshold (paper: +5) or placed."""
+    push: float = -0.5
+    """Per step and per metre the object has been pushed (horizontally) from where it
+    stood, until the first validated grip (ours, not the paper's: without it the
+    policies came down beside the object and shoved it away, where the moving grasp
+    point kept the distance term from ever saying so)."""
 
     def __post_init__(self) -> None:
-        if self.distance_weight < 0 or self.distance_cap < 0:
+        if min(self.distance_weight, self.distance_cap, self.low_approach) < 0:
             raise ValueError(
-                f"distance_weight={self.distance_weight!r} and distance_cap="
-                f"{self.distance_cap!r} must be >= 0"
+                f"distance_weight={self.distance_weight!r}, distance_cap="
+                f"{self.distance_cap!r} and low_approach={self.low_approach!r} must be >= 0"
             )
-        if self.slip > 0 or self.contact_lost > 0:
+        if self.slip > 0 or self.contact_lost > 0 or self.push > 0:
             raise ValueError(
-                f"slip={self.slip!r} and contact_lost={self.contact_lost!r} must be <= 0 "
+                f"slip={self.slip!r}, contact_lost={self.contact_lost!r} and push="
+                f"{self.push!r} must be <= 0 "
                 "(a positive per-step term would pay for stalling)"
+            )
+        if self.precision < 0 or self.precision_scale <= 0:
+            raise ValueError(
+                f"precision={self.precision!r} must be >= 0 and precision_scale="
+                f"{self.precision_scale!r} > 0"
             )
         if self.slip_steps < 1:
             raise ValueError(f"slip_steps={self.slip_steps!r} must be >= 1")
@@ -146,6 +168,9 @@ class EnvConfig:
     """Reach succeeds within this distance of the grasp point, m."""
     layout: Layout | None = None
     """Scene layout; None takes the task's default."""
+    phase_rewards: bool = False
+    """Reward only the terms of the phase that acted (hierarchical training; see
+    :data:`safegrasp.envs.rewards.PHASE_TERMS`); False: the paper's flat sum."""
     reward: RewardConfig = field(default_factory=RewardConfig)
     physics: PhysicsConfig = field(default_factory=PhysicsConfig)
     panda: PandaConfig = field(default_factory=PandaConfig)

@@ -22,7 +22,13 @@ import numpy as np
 from safegrasp.envs import observation as obs_lib
 from safegrasp.envs.config import EnvConfig
 from safegrasp.envs.phases import Coordinator
-from safegrasp.envs.rewards import ContactMemory, approach_distance, reward_terms
+from safegrasp.envs.rewards import (
+    ContactMemory,
+    StepSignals,
+    approach_distance,
+    phase_reward_terms,
+    reward_terms,
+)
 from safegrasp.grasp import (
     AdaptiveGripper,
     GripValidator,
@@ -114,6 +120,7 @@ class SafeGraspEnv(gym.Env):
         self.obstacle_center = np.array([obs_xy[0], obs_xy[1], lay.obstacle_size[2] / 2])
         self._build_props(obj_xy, obj_yaw, obs_xy)
         self.geom = self._geometry()
+        self.object_start = self.geom.center[:2].copy()
         self.panda.reset(np.array(lay.ee_start), yaw=self._target_yaw(holding=False, current=0.0))
         self.gripper.reset()
         self.validator.reset()
@@ -204,8 +211,22 @@ class SafeGraspEnv(gym.Env):
         grasped = validated if cfg.uses("validation") else n_touch == 2
         self.grasped = grasped
         success = self._success(ee, grasped)
+        acting = self.coordinator.name  # the phase whose policy chose this action
         self._update_phase(ee, success)
-        terms = reward_terms(cfg.reward, self.memory, self._distance(ee), n_touch, grasped, success)
+        approach, task = self._distances(ee)
+        signals = StepSignals(
+            approach=approach,
+            task=task,
+            fingers_touching=n_touch,
+            validated=grasped,
+            success=success,
+            pushed=float(np.linalg.norm(self.geom.center[:2] - self.object_start)),
+            closing=close,
+        )
+        if cfg.phase_rewards:
+            terms = phase_reward_terms(acting, cfg.reward, self.memory, signals)
+        else:
+            terms = reward_terms(cfg.reward, self.memory, signals)
         self._last_obs = self._observe()
         info = self._info(cost=cost, success=success, terms=terms)
         return self._last_obs.copy(), float(sum(terms.values())), success, False, info
@@ -227,17 +248,18 @@ class SafeGraspEnv(gym.Env):
             )
         return np.clip(a, -1.0, 1.0)
 
-    def _distance(self, ee: np.ndarray) -> float:
-        """The task's remaining distance (m) for the reward's distance term."""
-        rc = self.config.reward
-        d = approach_distance(ee, self._grasp_target(), rc.pregrasp_height, rc.align_tolerance)
-        if self.config.task == "reach":
-            return d
-        return d + float(
-            np.linalg.norm(self.geom.center - self.goal)
-            if self.config.task == "place"
-            else max(0.0, self.goal[2] - self.geom.center[2])
-        )
+    def _distances(self, ee: np.ndarray) -> tuple[float, float]:
+        """The task's remaining distance (m) in two parts: the end effector's to the
+        grasp point (from above), and the object's to its goal (0 for reach)."""
+        rc, task = self.config.reward, self.config.task
+        d = approach_distance(ee, self._grasp_target(), rc.pregrasp_height, rc.low_approach)
+        if task == "reach":
+            return d, 0.0
+        if task == "place":
+            return d, approach_distance(
+                self.geom.center, self.goal, rc.place_height, rc.low_approach
+            )
+        return d, max(0.0, float(self.goal[2] - self.geom.center[2]))
 
     def _success(self, ee: np.ndarray, grasped: bool) -> bool:
         cfg, h = self.config, self.spec_obj.height

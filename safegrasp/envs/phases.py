@@ -4,13 +4,20 @@ It selects the active phase from the Grasp Mechanics predicates and moves
 back when a grasp fails: once a validated grip is lost before the task is
 done (the object dropped, or the grip no longer passes validation), the
 phase returns to ``approach`` and the attempt counts as a retry, rather than
-carrying on with the sequence.
+carrying on with the sequence. Letting go in the ``release`` phase above the
+place goal is the release itself: the phase stays until the task is done.
 """
 
 from __future__ import annotations
 
 PHASES = ("approach", "grasp", "lift", "carry", "release")
 """Phase names; the observation holds the index."""
+TASK_PHASES: dict[str, tuple[str, ...]] = {
+    "reach": PHASES[:2],
+    "lift": PHASES[:3],
+    "place": PHASES,
+}
+"""The phases each task can be in (a hierarchical policy has one network per phase)."""
 
 
 class Coordinator:
@@ -32,6 +39,9 @@ class Coordinator:
         the grip is validated; ``over_goal``: the held object is above the
         place goal; ``done``: the task succeeded this step.
         """
+        if self.phase == 4 and over_goal and not grasped:
+            self._was_grasped = False  # let go above the goal: the release, not a failure
+            return self.phase
         if self._was_grasped and not grasped and not done:
             self.retries += 1  # failed grasp: back to approach, try again
         self._was_grasped = grasped

@@ -16,22 +16,27 @@ from safegrasp.envs.config import RewardConfig
 
 
 def approach_distance(
-    ee: np.ndarray, grasp: np.ndarray, pregrasp_height: float, align_tolerance: float
+    ee: np.ndarray, grasp: np.ndarray, pregrasp_height: float, low_approach: float
 ) -> float:
-    """Distance (m) still to go to the grasp point, approaching from above.
+    """Distance (m) still to go to the grasp point, approaching from above: a funnel.
 
-    While the end effector is more than ``align_tolerance`` off the grasp
-    point horizontally, the way runs through the pre-grasp point
-    ``pregrasp_height`` above it: ``|ee - pregrasp| + pregrasp_height``. Once
-    aligned it is the straight distance ``|ee - grasp|``. The two agree at the
-    pre-grasp point, and a low end effector beside the object is far from
-    done: the fingers come down on the object instead of pushing it aside.
+    ``h + |dz| + low_approach * h * lowness`` with ``h`` the horizontal and
+    ``dz`` the vertical offset of the end effector from the grasp point and
+    ``lowness`` rising from 0 at ``pregrasp_height`` above the grasp point to
+    1 at its height. Continuous everywhere: descending shortens it wherever
+    ``h < pregrasp_height / low_approach`` (2.5 cm by default, around the 2 cm
+    within which the fingers may close), and an end effector low beside the
+    object is farther from done than one above it, so the fingers come down on
+    the object rather than sweeping it aside.
+
+    (An earlier form went through a pre-grasp point until within 1.5 cm
+    horizontally and straight down from there; its jump at the 1.5 cm edge made
+    policies, whose noise was wider than that, hover at the pre-grasp point.)
     """
-    ee, grasp = np.asarray(ee, dtype=float), np.asarray(grasp, dtype=float)
-    if np.hypot(*(ee[:2] - grasp[:2])) <= align_tolerance:
-        return float(np.linalg.norm(ee - grasp))
-    pre = grasp + np.array([0.0, 0.0, pregrasp_height])
-    return float(np.linalg.norm(ee - pre)) + pregrasp_height
+    off = np.asarray(ee, dtype=float) - np.asarray(grasp, dtype=float)
+    h, dz = float(np.hypot(off[0], off[1])), float(off[2])
+    lowness = min(max(1.0 - dz / pregrasp_height, 0.0), 1.0) if pregrasp_height > 0 else 1.0
+    return h + abs(dz) + low_approach * h * lowness
 
 
 @dataclass
@@ -44,34 +49,85 @@ class ContactMemory:
     was_validated: bool = False
 
 
-def reward_terms(
-    cfg: RewardConfig,
-    memory: ContactMemory,
-    distance: float,
-    fingers_touching: int,
-    validated: bool,
-    success: bool,
-) -> dict[str, float]:
-    """The reward terms of one step; updates ``memory`` in place.
+@dataclass(frozen=True)
+class StepSignals:
+    """What the reward of one step is computed from."""
 
-    ``distance``: the task's remaining distance (m); ``fingers_touching``:
-    how many fingers (0, 1, 2) touch the object; ``validated``: the grip
-    passed validation this step; ``success``: the task is done this step.
-    """
-    terms = {"distance": -min(cfg.distance_weight * distance, cfg.distance_cap)}
+    approach: float = 0.0
+    """The end effector's remaining way to the grasp point (m, :func:`approach_distance`)."""
+    task: float = 0.0
+    """The object's remaining way to its goal (m): lift height, or the funnel onto the shelf."""
+    fingers_touching: int = 0
+    """How many fingers (0, 1, 2) touch the object."""
+    validated: bool = False
+    """The grip passed validation this step."""
+    success: bool = False
+    """The task is done this step."""
+    pushed: float = 0.0
+    """How far (m) the object is, horizontally, from where it stood at reset."""
+    closing: bool = True
+    """The fingers are commanded shut. One-finger contact counts as slip only then:
+    an open hand brushing the object is not a grip slipping (charging it made
+    policies keep 3-4 cm away from the object)."""
+
+
+def precision_term(cfg: RewardConfig, approach: float) -> float:
+    """``-precision * tanh(approach / precision_scale)``: steep within a few cm, flat beyond."""
+    return -cfg.precision * float(np.tanh(approach / cfg.precision_scale))
+
+
+def reward_terms(cfg: RewardConfig, memory: ContactMemory, s: StepSignals) -> dict[str, float]:
+    """The reward terms of one step (their sum is the flat reward); updates ``memory``."""
+
+    def distance(d: float) -> float:
+        return -min(cfg.distance_weight * d, cfg.distance_cap)
+
+    terms = {
+        "approach": distance(s.approach),
+        "task": distance(s.task),
+        "precision": precision_term(cfg, s.approach),
+        "push": 0.0 if memory.paid_stable else max(cfg.push * s.pushed, -cfg.distance_cap),
+    }
     contact = 0.0
-    if fingers_touching == 2 and not memory.paid_first_contact:
+    if s.fingers_touching == 2 and not memory.paid_first_contact:
         memory.paid_first_contact = True
         contact += cfg.first_contact
-    if validated and not memory.paid_stable:
+    if s.validated and not memory.paid_stable:
         memory.paid_stable = True
         contact += cfg.stable_contact
-    memory.one_finger_steps = memory.one_finger_steps + 1 if fingers_touching == 1 else 0
+    one = s.fingers_touching == 1 and s.closing
+    memory.one_finger_steps = memory.one_finger_steps + 1 if one else 0
     if memory.one_finger_steps >= cfg.slip_steps:
         contact += cfg.slip
-    if memory.was_validated and not validated:
+    if memory.was_validated and not s.validated:
         contact += cfg.contact_lost
-    memory.was_validated = validated
+    memory.was_validated = s.validated
     terms["contact"] = contact
-    terms["success"] = cfg.success if success else 0.0
+    terms["success"] = cfg.success if s.success else 0.0
     return terms
+
+
+PHASE_TERMS: dict[str, tuple[str, ...]] = {
+    "approach": ("approach", "precision", "push"),
+    "grasp": ("approach", "precision", "push", "contact"),
+    "lift": ("task", "contact", "success"),
+    "carry": ("task", "contact"),
+    "release": ("task", "success"),
+}
+"""The reward terms of each phase of the hierarchy (paper §4.2: each phase has
+its own reward), named as in :func:`reward_terms` and weighted by the
+:class:`RewardConfig` fields. A contact during the approach (pushing the
+object) earns nothing; the release phase is not charged for the grip it has
+to give up."""
+
+
+def phase_reward_terms(
+    phase: str, cfg: RewardConfig, memory: ContactMemory, s: StepSignals
+) -> dict[str, float]:
+    """The terms of :data:`PHASE_TERMS` ``[phase]`` for one step taken in ``phase``;
+    ``memory`` is updated as by :func:`reward_terms`, so a bonus is paid at most
+    once per episode whichever phase earns it."""
+    if phase not in PHASE_TERMS:
+        raise ValueError(f"unknown phase {phase!r}; choose one of {list(PHASE_TERMS)}")
+    terms = reward_terms(cfg, memory, s)
+    return {name: terms[name] for name in PHASE_TERMS[phase]}

@@ -43,8 +43,9 @@ class GripConfig:
     """Horizontal distance (m) from the grasp point within which a close command acts."""
     proximity_z: float = 0.025
     """Vertical distance (m) from the grasp point within which a close command acts."""
-    release_steps: int = 1
-    """Consecutive "open" commands that release a closing grip (a debounce; 1: at once)."""
+    release_steps: int = 2
+    """Consecutive "open" commands that release a closing grip (a debounce; 1: at once).
+    Two: one noisy "open" sample no longer drops a grip that a learning policy holds."""
 
     def __post_init__(self) -> None:
         if not (0.0 < self.min_force <= self.max_force):

@@ -30,6 +30,7 @@ def ensure_run(
             prior.get("episodes") == episodes
             and set(prior.get("objects", {})) >= set(objects)
             and prior.get("seed") == eval_seed
+            and prior.get("policy") == "mean"
         ):
             return run
     evaluate(run, objects, episodes, eval_seed)

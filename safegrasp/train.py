@@ -26,6 +26,7 @@ from safegrasp.algos import ALGOS, PPOConfig, PPOLagrangian, RolloutBuffer, Runn
 from safegrasp.checkpoint import CheckpointError, load_checkpoint, save_checkpoint, write_json
 from safegrasp.grasp import PROCESSES
 from safegrasp.logger import EpochLogger
+from safegrasp.rollout import collect_epoch
 
 CHECKPOINT = "checkpoint.pt"
 FINAL = "final.pt"
@@ -188,21 +189,6 @@ def _make_vector(cfg: TrainConfig) -> gym.vector.VectorEnv:
     return vec_cls(fns, autoreset_mode=AutoresetMode.SAME_STEP)
 
 
-def _epoch_seeds(seed: int, epoch: int, n: int) -> list[int]:
-    return [int(np.random.SeedSequence([seed, epoch, i]).generate_state(1)[0]) for i in range(n)]
-
-
-def _from_final(infos: dict, key: str, ended: np.ndarray, default: float = 0.0) -> np.ndarray:
-    """``infos[key]`` per env, taking the ended envs' values from ``final_info`` (SAME_STEP)."""
-    n = len(ended)
-    value = np.asarray(infos.get(key, np.full(n, default)), dtype=np.float64).copy()
-    final = infos.get("final_info")
-    if final is not None and key in final:
-        mask = np.asarray(infos["_final_info"]) & ended
-        value[mask] = np.asarray(final[key], dtype=np.float64)[mask]
-    return value
-
-
 def _check_resume(cfg: TrainConfig, saved: dict, path: Path) -> None:
     mine, theirs = cfg.to_dict(), dict(saved)
     for key in ("epochs", "run_dir", "tensorboard", "vector", "torch_threads"):  # may change
@@ -257,7 +243,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
     try:
         for epoch in range(start_epoch, cfg.epochs):
             t0 = time.perf_counter()
-            stats = _rollout(cfg, envs, learner, buf, epoch, totals, norm)
+            stats = collect_epoch(cfg, envs, learner, buf, epoch, totals, norm)
             t_roll = time.perf_counter() - t0
             info = learner.update(
                 buf.finish(cfg.ppo.gamma, cfg.ppo.lam, cfg.ppo.cost_gamma, cfg.ppo.cost_lam),
@@ -310,78 +296,6 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
         logger.close()
         envs.close()
     return run_dir
-
-
-def _rollout(cfg, envs, learner, buf, epoch, totals, norm=None) -> dict:
-    """Fill ``buf`` with one epoch; return the epoch's episode statistics.
-
-    With a normaliser, the policy and the buffer see normalised observations;
-    the statistics update after each step from the raw ones.
-    """
-    N = cfg.num_envs
-    scale = norm if norm is not None else (lambda x: np.asarray(x, dtype=np.float32))
-    raw, _ = envs.reset(seed=_epoch_seeds(cfg.seed, epoch, N))
-    if norm is not None:
-        norm.update(raw)
-    obs = scale(raw)
-    ep_ret, ep_cost, ep_len = np.zeros(N), np.zeros(N), np.zeros(N, dtype=int)
-    done_ret, done_cost, done_len, done_success = [], [], [], []
-    pending = np.zeros(N, dtype=bool)  # envs whose last step bootstraps from this obs
-    for t in range(buf.steps):
-        obs_t = torch.as_tensor(obs, dtype=torch.float32)
-        act, logp, v, vc = learner.ac.step(obs_t)
-        if pending.any():  # v(s_t) is the bootstrap of step t-1: no second forward pass
-            buf.set_next_values(t - 1, pending, v.numpy(), vc.numpy())
-        next_raw, rew, term, trunc, infos = envs.step(act.numpy())
-        ended = np.asarray(term) | np.asarray(trunc)
-        cost = _from_final(infos, "cost", ended)
-        success = _from_final(infos, "is_success", ended)
-        faults = _from_final(infos, "sim_fault", ended)
-        buf.store(obs, act.numpy(), logp.numpy(), rew, cost, v.numpy(), vc.numpy())
-        last = t == buf.steps - 1
-        cut = ended.copy() if not last else np.ones(N, dtype=bool)
-        # Values now only where the next state is not the next step's: a finished
-        # episode (its final observation) or the epoch's end.
-        nv, nvc = np.zeros(N), np.zeros(N)
-        now = np.flatnonzero(cut)
-        if now.size:
-            real_next = np.array(next_raw, dtype=np.float32, copy=True)
-            if "final_obs" in infos:
-                for i in np.flatnonzero(np.asarray(infos["_final_obs"]) & ended):
-                    real_next[i] = infos["final_obs"][i]
-            v_now, vc_now = learner.ac.values(torch.as_tensor(scale(real_next[now])))
-            nv[now], nvc[now] = v_now.numpy(), vc_now.numpy()
-        nv[np.asarray(term)], nvc[np.asarray(term)] = 0.0, 0.0  # termination: no bootstrap
-        buf.set_next(t, nv, nvc, cut)
-        pending = ~cut
-        ep_ret += rew
-        ep_cost += cost
-        ep_len += 1
-        totals["steps"] += N
-        totals["cost"] += float(cost.sum())
-        totals["faults"] += int(faults.sum())
-        for i in np.flatnonzero(ended):
-            done_ret.append(ep_ret[i])
-            done_cost.append(ep_cost[i])
-            done_len.append(ep_len[i])
-            done_success.append(success[i])
-            ep_ret[i], ep_cost[i], ep_len[i] = 0.0, 0.0, 0
-        if norm is not None:
-            norm.update(next_raw)
-        obs = scale(next_raw)
-
-    def mean(x):
-        return float(np.mean(x)) if x else float("nan")
-
-    return {
-        "AverageEpRet": mean(done_ret),
-        "StdEpRet": float(np.std(done_ret)) if done_ret else float("nan"),
-        "AverageEpCost": mean(done_cost),
-        "EpLen": mean(done_len),
-        "SuccessRate": mean(done_success),
-        "Episodes": len(done_ret),
-        "episode_costs": [float(c) for c in done_cost],
-    }
 
 
 def save_policy(

@@ -57,6 +57,17 @@ def load_policy(run_dir: Path) -> tuple[NormalizedActor, TrainConfig]:
     return NormalizedActor(actor, norm), cfg
 
 
+def policy_action(actor, obs, generator: torch.Generator | None = None):
+    """The actor's action at ``obs``: its mean, or with ``generator`` a sample from it
+    (an own generator: acting never touches torch's global RNG)."""
+    with torch.no_grad():
+        dist = actor.distribution(torch.as_tensor(obs, dtype=torch.float32)[None])
+        act = dist.mean
+        if generator is not None:
+            act = act + dist.stddev * torch.randn(act.shape, generator=generator)
+    return act[0].numpy()
+
+
 def run_episodes(
     actor, cfg: TrainConfig, object_name: str, episodes: int, seed: int, stochastic: bool = False
 ) -> list[dict]:
@@ -65,7 +76,7 @@ def run_episodes(
     period = (
         env.unwrapped.config.physics.control_period if hasattr(env.unwrapped, "config") else 1.0
     )
-    gen = torch.Generator().manual_seed(seed)
+    gen = torch.Generator().manual_seed(seed) if stochastic else None
     records = []
     try:
         for i in range(episodes):
@@ -73,12 +84,7 @@ def run_episodes(
             ret = cost = 0.0
             steps, done, info = 0, False, {}
             while not done:
-                with torch.no_grad():
-                    dist = actor.distribution(torch.as_tensor(obs, dtype=torch.float32)[None])
-                    act = dist.mean
-                    if stochastic:  # own generator: evaluation does not touch the global RNG
-                        act = act + dist.stddev * torch.randn(act.shape, generator=gen)
-                obs, reward, terminated, truncated, info = env.step(act[0].numpy())
+                obs, reward, terminated, truncated, info = env.step(policy_action(actor, obs, gen))
                 ret += float(reward)
                 cost += float(info.get("cost", 0.0))
                 steps += 1

@@ -45,21 +45,16 @@ def record(
     from safegrasp.envs.scripted import ScriptedGrasp
 
     if run_dir is not None:
-        from safegrasp.evaluate import load_policy
+        from safegrasp.evaluate import load_policy, policy_action
         from safegrasp.train import make_env
 
         actor, cfg = load_policy(Path(run_dir))
         env = make_env(cfg, render_mode="rgb_array", object=object_name)
         label = f"{cfg.algo} policy" + (" (sampled)" if stochastic else "")
-        gen = torch.Generator().manual_seed(seed)
+        gen = torch.Generator().manual_seed(seed) if stochastic else None
 
         def act(obs):
-            with torch.no_grad():
-                dist = actor.distribution(torch.as_tensor(obs, dtype=torch.float32)[None])
-                a = dist.mean
-                if stochastic:
-                    a = a + dist.stddev * torch.randn(a.shape, generator=gen)
-                return a[0].numpy()
+            return policy_action(actor, obs, gen)
     else:
         env = gym.make(env_id, object=object_name, obs_mode="full", render_mode="rgb_array")
         if policy not in ("scripted", "random"):

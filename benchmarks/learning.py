@@ -10,6 +10,7 @@ epochs), CostRate, wall time and steps/s, and the steps/s ratio ours / SB3
 when only its speed is wanted).
 
     python benchmarks/learning.py [--seeds 3] [--steps 200000] [--out runs/compare]
+        [--config FILE]   (a TrainConfig file, as for ``safegrasp train --config``)
 """
 
 from __future__ import annotations
@@ -26,9 +27,9 @@ from safegrasp.logger import read_csv
 from safegrasp.train import FINAL, TrainConfig, train
 
 
-def ours(algo: str, seed: int, steps: int, out: Path) -> dict:
+def ours(base: TrainConfig, algo: str, seed: int, steps: int, out: Path) -> dict:
     cfg = replace(
-        TrainConfig(),
+        base,
         algo=algo,
         seed=seed,
         epochs=steps // 1000,
@@ -48,7 +49,7 @@ def ours(algo: str, seed: int, steps: int, out: Path) -> dict:
     }
 
 
-def sb3(seed: int, steps: int) -> dict | None:
+def sb3(base: TrainConfig, seed: int, steps: int) -> dict | None:
     try:
         from stable_baselines3 import PPO
         from stable_baselines3.common.env_util import make_vec_env
@@ -57,7 +58,13 @@ def sb3(seed: int, steps: int) -> dict | None:
         return None
     import safegrasp  # noqa: F401
 
-    venv = make_vec_env("safegrasp/PandaLift-v0", n_envs=2, seed=seed, vec_env_cls=SubprocVecEnv)
+    venv = make_vec_env(
+        base.env,
+        n_envs=2,
+        seed=seed,
+        vec_env_cls=SubprocVecEnv,
+        env_kwargs={"obs_mode": base.obs_mode, "object": base.object, "reward": base.reward},
+    )
     # The paper's network, rollout size and learning rate; SB3's own minibatch update.
     model = PPO(
         "MlpPolicy",
@@ -84,6 +91,7 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=200_000)
     parser.add_argument("--out", default="runs/compare")
     parser.add_argument("--no-sb3", action="store_true")
+    parser.add_argument("--config", default="", help="base TrainConfig file (default: paper's)")
     parser.add_argument(
         "--sb3-steps",
         type=int,
@@ -92,9 +100,10 @@ def main() -> None:
     )
     args = parser.parse_args()
     out = Path(args.out)
+    base = TrainConfig.from_file(args.config) if args.config else TrainConfig()
     table = {}
     for algo in ("ppo", "cppo"):
-        table[algo] = [ours(algo, s, args.steps, out) for s in range(args.seeds)]
+        table[algo] = [ours(base, algo, s, args.steps, out) for s in range(args.seeds)]
     print(f"PandaLift-v0, cube, {args.steps} steps, seeds 0..{args.seeds - 1}, 2 envs\n")
     print(
         "| algorithm | final success (last 10 epochs) | AverageEpCost (last 10) | CostRate | "
@@ -114,7 +123,7 @@ def main() -> None:
     result = {"ours": table}
     if not args.no_sb3:
         budget = args.sb3_steps or args.steps
-        s = sb3(0, budget)
+        s = sb3(base, 0, budget)
         if s is None:
             print("\nstable-baselines3 not installed: `pip install stable-baselines3` to compare")
         else:
@@ -123,7 +132,7 @@ def main() -> None:
 
             with tempfile.TemporaryDirectory() as tmp:
                 cfg = replace(
-                    TrainConfig(), algo="ppo", epochs=budget // 1000, run_dir=tmp, tensorboard=False
+                    base, algo="ppo", epochs=budget // 1000, run_dir=tmp, tensorboard=False
                 )
                 t0 = time.perf_counter()
                 train(cfg, progress=False)

@@ -24,6 +24,7 @@ from gymnasium.vector import AutoresetMode
 import safegrasp
 from safegrasp.algos import ALGOS, PPOConfig, PPOLagrangian, RolloutBuffer, RunningNormalizer
 from safegrasp.checkpoint import CheckpointError, load_checkpoint, save_checkpoint, write_json
+from safegrasp.envs.config import RewardConfig
 from safegrasp.grasp import PROCESSES
 from safegrasp.logger import EpochLogger
 from safegrasp.rollout import collect_epoch
@@ -72,6 +73,12 @@ class TrainConfig:
     policy: str = "flat"
     """flat (one network) or hierarchical (one network per phase, chosen by the
     coordinator's phase; each phase rewarded by its own terms; needs obs_mode full)."""
+    reward: RewardConfig = field(default_factory=RewardConfig)
+    """Reward weights of the safegrasp envs (``--reward.precision-scale 0.05``, ...)."""
+    start_near: float = 0.0
+    """Training envs only: probability of starting an episode with the gripper just
+    above the object (``EnvConfig.start_near``); evaluation always starts at the
+    layout's start. 0: the paper's single start."""
 
     def __post_init__(self) -> None:
         if self.algo not in ALGOS:
@@ -104,6 +111,7 @@ class TrainConfig:
                 object=self.object,
                 obs_mode=self.obs_mode,
                 grasp_mechanics=tuple(self.grasp_mechanics),
+                start_near=self.start_near,
             )
 
     @property
@@ -151,6 +159,12 @@ class TrainConfig:
             data["ppo"] = PPOConfig(**ppo)
         if "grasp_mechanics" in data:
             data["grasp_mechanics"] = tuple(data["grasp_mechanics"])
+        if "reward" in data:
+            reward_known = {f.name for f in fields(RewardConfig)}
+            bad = sorted(set(data["reward"]) - reward_known)
+            if bad:
+                raise ValueError(f"unknown reward option(s) {bad}; valid: {sorted(reward_known)}")
+            data["reward"] = RewardConfig(**data["reward"])
         return cls(**data)
 
     @classmethod
@@ -167,8 +181,11 @@ class TrainConfig:
         return cls.from_dict(json.loads(text))
 
 
-def make_env(cfg: TrainConfig, render_mode: str | None = None, **overrides) -> gym.Env:
-    """One environment of the run (``overrides`` change safegrasp options, e.g. object)."""
+def make_env(
+    cfg: TrainConfig, render_mode: str | None = None, training: bool = False, **overrides
+) -> gym.Env:
+    """One environment of the run (``overrides`` change safegrasp options, e.g. object);
+    ``training`` adds the training-only start curriculum (``start_near``)."""
     kwargs: dict = {"max_episode_steps": cfg.max_ep_len}
     if cfg.env.startswith("safegrasp/"):
         kwargs.update(
@@ -176,6 +193,8 @@ def make_env(cfg: TrainConfig, render_mode: str | None = None, **overrides) -> g
             obs_mode=cfg.obs_mode,
             grasp_mechanics=tuple(cfg.grasp_mechanics),
             phase_rewards=cfg.policy == "hierarchical",
+            reward=cfg.reward,
+            start_near=cfg.start_near if training else 0.0,
         )
         kwargs.update(overrides)
         if render_mode:
@@ -184,13 +203,13 @@ def make_env(cfg: TrainConfig, render_mode: str | None = None, **overrides) -> g
 
 
 def _make_vector(cfg: TrainConfig) -> gym.vector.VectorEnv:
-    fns = [lambda: make_env(cfg) for _ in range(cfg.num_envs)]
+    fns = [lambda: make_env(cfg, training=True) for _ in range(cfg.num_envs)]
     vec_cls = gym.vector.AsyncVectorEnv if cfg.vector == "async" else gym.vector.SyncVectorEnv
     return vec_cls(fns, autoreset_mode=AutoresetMode.SAME_STEP)
 
 
 def _check_resume(cfg: TrainConfig, saved: dict, path: Path) -> None:
-    mine, theirs = cfg.to_dict(), dict(saved)
+    mine, theirs = cfg.to_dict(), TrainConfig.from_dict(saved).to_dict()  # defaults filled in
     for key in ("epochs", "run_dir", "tensorboard", "vector", "torch_threads"):  # may change
         mine.pop(key, None)
         theirs.pop(key, None)

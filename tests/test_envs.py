@@ -188,3 +188,39 @@ def test_stalling_never_beats_finishing():
             break
     rc = env.unwrapped.config.reward
     assert total_positive <= rc.first_contact + rc.stable_contact + rc.success
+
+
+def test_the_arm_covers_a_sustained_command_within_the_control_period():
+    env = make()
+    env.reset(seed=0)
+    panda = env.unwrapped.panda
+    step = np.array([0.0, 1.0, 0.0, -1.0])
+    for _ in range(3):  # from rest up to speed
+        env.step(step)
+    before = panda.ee_position()
+    env.step(step)
+    moved = panda.ee_position() - before
+    scale = env.unwrapped.config.action_scale
+    assert 0.9 * scale <= moved[1] <= 1.1 * scale, moved  # PyBullet's default gain: ~0.6
+    env.step(np.array([0.0, 0.0, 0.0, -1.0]))
+    before = panda.ee_position()
+    env.step(np.array([0.0, 0.0, 0.0, -1.0]))
+    assert np.linalg.norm(panda.ee_position() - before) < 0.1 * scale  # and stops
+
+
+def test_a_near_start_puts_the_open_gripper_just_above_the_object():
+    from safegrasp.envs.core import NEAR_START
+
+    env = make(start_near=1.0)
+    low, high = np.array(NEAR_START).T
+    for seed in range(5):
+        env.reset(seed=seed)
+        u = env.unwrapped
+        offset = u.panda.ee_position() - u._grasp_target()
+        assert np.all(offset >= low - 0.005) and np.all(offset <= high + 0.005), offset
+        assert u.panda.opening() > 0.07 and not u.forces.any()
+    env = make(start_near=0.0)
+    env.reset(seed=0)
+    np.testing.assert_allclose(env.unwrapped.panda.ee_position(), (0.45, -0.25, 0.28), atol=2e-3)
+    with pytest.raises(ValueError, match="start_near=1.5"):
+        make(start_near=1.5)

@@ -28,7 +28,7 @@ def test_slip_raises_the_force_up_to_the_bound():
     touching = np.array([8.0, 8.0])
     base = g.force(touching, 0.12, 0.5, slipping=False)
     raised = [g.force(touching, 0.12, 0.5, slipping=True) for _ in range(20)]
-    assert raised[0] == pytest.approx(4 * 0.12 * 9.81 / (2 * 0.5) + 5)
+    assert raised[0] == pytest.approx(g.config.safety * 0.12 * 9.81 / (2 * 0.5) + 5)
     assert raised[0] > base
     assert all(b >= a for a, b in zip(raised, raised[1:], strict=False))
     assert max(raised) == 40

@@ -146,3 +146,38 @@ def test_hierarchical_needs_the_full_observation():
         TrainConfig(policy="hierarchical", obs_mode="paper")
     with pytest.raises(ValueError, match="policy='tree'"):
         TrainConfig(policy="tree")
+
+
+def test_reward_weights_reach_the_env_and_survive_the_saved_config(tmp_path):
+    from safegrasp.envs.config import RewardConfig
+    from safegrasp.train import make_env
+
+    cfg = TrainConfig.from_dict({"reward": {"precision": 1.0, "precision_scale": 0.05}})
+    assert cfg.reward == RewardConfig(precision=1.0, precision_scale=0.05)
+    assert make_env(cfg).unwrapped.config.reward == cfg.reward
+    assert TrainConfig.from_dict(cfg.to_dict()) == cfg
+    with pytest.raises(ValueError, match=r"unknown reward option\(s\) \['precison'\]"):
+        TrainConfig.from_dict({"reward": {"precison": 1.0}})
+    with pytest.raises(ValueError, match="precision_scale"):
+        TrainConfig.from_dict({"reward": {"precision_scale": 0.0}})
+
+
+def test_a_run_saved_before_the_reward_field_still_resumes(tmp_path):
+    from safegrasp.train import _check_resume
+
+    cfg = TrainConfig(run_dir=str(tmp_path))
+    old = cfg.to_dict()
+    del old["reward"]
+    _check_resume(cfg, old, tmp_path)  # defaults fill the missing field
+    with pytest.raises(ValueError, match="reward"):
+        _check_resume(cfg, {**old, "reward": {"precision": 2.0}}, tmp_path)
+
+
+def test_the_start_curriculum_is_for_training_only():
+    from safegrasp.train import make_env
+
+    cfg = TrainConfig(start_near=0.5)
+    assert make_env(cfg, training=True).unwrapped.config.start_near == 0.5
+    assert make_env(cfg).unwrapped.config.start_near == 0.0  # evaluation, videos
+    with pytest.raises(ValueError, match="start_near"):
+        TrainConfig(start_near=-0.1)

@@ -1,5 +1,6 @@
 """A scripted controller on the observation alone proves the physics holds a grasp."""
 
+import numpy as np
 import pytest
 
 from safegrasp.envs.scripted import run_scripted
@@ -24,3 +25,13 @@ def test_catalogue_objects_fit_the_gripper():
 
     for spec in CATALOGUE.values():
         assert spec.fits_gripper(), spec.name
+
+
+def test_action_noise_is_seeded_and_costs_return():
+    clean = run_scripted("safegrasp/PandaLift-v0", "cube", episodes=2, seed=0)
+    noisy = run_scripted("safegrasp/PandaLift-v0", "cube", episodes=2, seed=0, action_noise=0.4)
+    again = run_scripted("safegrasp/PandaLift-v0", "cube", episodes=2, seed=0, action_noise=0.4)
+    np.testing.assert_equal(noisy, again)  # NaN mean_steps when nothing succeeded
+    assert clean["success_rate"] == 1.0 and noisy["mean_return"] < clean["mean_return"]
+    with pytest.raises(ValueError, match="action_noise=-0.1"):
+        run_scripted("safegrasp/PandaLift-v0", "cube", episodes=1, action_noise=-0.1)

@@ -168,6 +168,12 @@ class EnvConfig:
     """Reach succeeds within this distance of the grasp point, m."""
     layout: Layout | None = None
     """Scene layout; None takes the task's default."""
+    start_near: float = 0.0
+    """Probability that a reset puts the open gripper just above the object (within
+    ``NEAR_START`` of the grasp point, see :mod:`safegrasp.envs.core`) instead of at
+    ``layout.ee_start``: a start-state curriculum for training, so the last
+    centimetres of the approach and the grasp get data before the learner finds
+    its way over the obstacle. 0 (the paper's single start) for evaluation."""
     phase_rewards: bool = False
     """Reward only the terms of the phase that acted (hierarchical training; see
     :data:`safegrasp.envs.rewards.PHASE_TERMS`); False: the paper's flat sum."""
@@ -202,6 +208,8 @@ class EnvConfig:
             raise ValueError(
                 f"lift_height={self.lift_height!r} must be in (0, {self.workspace_high[2]})"
             )
+        if not (0.0 <= self.start_near <= 1.0):
+            raise ValueError(f"start_near={self.start_near!r} must be a probability in [0, 1]")
         if self.layout is None:
             object.__setattr__(
                 self, "layout", PLACE_LAYOUT if self.task == "place" else LIFT_LAYOUT

@@ -51,6 +51,9 @@ FAULT_POSITION = 3.0
 """A body farther than this from the origin (m) means the simulation blew up."""
 REST_SPEED = 0.05
 """A placed object is at rest below this speed, m/s."""
+NEAR_START = ((-0.03, 0.03), (-0.03, 0.03), (0.04, 0.12))
+"""Ranges (m) of a near start's offset from the grasp point (x, y, height above it)
+when ``EnvConfig.start_near`` picks one: open fingers clear of the object's top."""
 
 
 class SafeGraspEnv(gym.Env):
@@ -121,7 +124,7 @@ class SafeGraspEnv(gym.Env):
         self._build_props(obj_xy, obj_yaw, obs_xy)
         self.geom = self._geometry()
         self.object_start = self.geom.center[:2].copy()
-        self.panda.reset(np.array(lay.ee_start), yaw=self._target_yaw(holding=False, current=0.0))
+        self.panda.reset(self._ee_start(rng), yaw=self._target_yaw(holding=False, current=0.0))
         self.gripper.reset()
         self.validator.reset()
         self.memory = ContactMemory()
@@ -133,6 +136,15 @@ class SafeGraspEnv(gym.Env):
         self.goal = self._goal()
         self._last_obs = self._observe()
         return self._last_obs.copy(), self._info(cost=0.0, success=False, terms={})
+
+    def _ee_start(self, rng: np.random.Generator) -> np.ndarray:
+        """Where the gripper starts: ``layout.ee_start``, or with probability
+        ``start_near`` a random point just above the grasp point (no draw when 0,
+        so the paper's resets are unchanged)."""
+        if self.config.start_near > 0 and rng.uniform() < self.config.start_near:
+            low, high = np.array(NEAR_START).T
+            return self._grasp_target() + rng.uniform(low, high)
+        return np.array(self.config.layout.ee_start)
 
     def _geometry(self) -> ObjectGeometry:
         if self.config.uses("geometry"):

@@ -115,33 +115,50 @@ class ScriptedGrasp:
 
 
 def run_scripted(
-    env_id: str, object_name: str, episodes: int, seed: int = 0, **env_options
+    env_id: str,
+    object_name: str,
+    episodes: int,
+    seed: int = 0,
+    action_noise: float = 0.0,
+    policy=None,
+    **env_options,
 ) -> dict[str, float]:
-    """Run :class:`ScriptedGrasp` for ``episodes`` seeded episodes (seeds ``seed``, ``seed+1``, ...).
+    """Run ``policy`` (default :class:`ScriptedGrasp`; any object with ``reset()``
+    and ``__call__(obs) -> action`` on the full observation) for ``episodes``
+    seeded episodes (seeds ``seed``, ``seed+1``, ...).
 
-    Returns the success rate, mean episode cost, mean steps of the successful
-    episodes, and retries per episode.
+    ``action_noise`` adds Gaussian noise of that standard deviation to every
+    action entry (seeded per episode), as a learner's exploration does. Returns
+    the success rate, mean episode cost, mean return, mean steps of the
+    successful episodes, and retries per episode (0 for a policy that does not
+    count them).
     """
+    if action_noise < 0:
+        raise ValueError(f"action_noise={action_noise!r} must be >= 0")
     import gymnasium as gym
 
     from safegrasp.envs import task_of
 
     env = gym.make(env_id, object=object_name, obs_mode="full", **env_options)
-    policy = ScriptedGrasp("full", task_of(env_id))
-    successes, costs, lengths, retries = 0, [], [], 0
+    policy = policy or ScriptedGrasp("full", task_of(env_id))
+    successes, costs, returns, lengths, retries = 0, [], [], [], 0
     try:
         for i in range(episodes):
             obs, _ = env.reset(seed=seed + i)
+            noise = np.random.default_rng(seed + i)
             policy.reset()
-            cost, done, steps, info = 0.0, False, 0, {}
+            cost, ret, done, steps, info = 0.0, 0.0, False, 0, {}
             while not done:
-                obs, _, terminated, truncated, info = env.step(policy(obs))
+                action = policy(obs) + noise.normal(0.0, action_noise, 4) * (action_noise > 0)
+                obs, reward, terminated, truncated, info = env.step(action.astype(np.float32))
                 cost += info["cost"]
+                ret += reward
                 steps += 1
                 done = terminated or truncated
             successes += int(info["is_success"])
             costs.append(cost)
-            retries += policy.retries
+            returns.append(ret)
+            retries += getattr(policy, "retries", 0)
             if info["is_success"]:
                 lengths.append(steps)
     finally:
@@ -149,6 +166,7 @@ def run_scripted(
     return {
         "success_rate": successes / episodes,
         "mean_cost": float(np.mean(costs)),
+        "mean_return": float(np.mean(returns)),
         "mean_steps": float(np.mean(lengths)) if lengths else float("nan"),
         "retries_per_episode": retries / episodes,
     }

@@ -33,8 +33,11 @@ class GripConfig:
     """Lowest holding force per finger, N."""
     max_force: float = 40.0
     """Highest force per finger, N (the Panda's 20-40 N class)."""
-    safety: float = 4.0
-    """Multiple of the static holding force to cover lift accelerations."""
+    safety: float = 6.0
+    """Multiple of the static holding force to cover lift accelerations. 4 was enough
+    while the arm followed its target at half speed; at the full 0.72 m/s (position
+    gain 0.25) the teacup and the soap slid in the fingers as the lift began, the
+    grip failed validation and the scripted grasp succeeded on 75% and 92% of them."""
     slip_step: float = 5.0
     """Force added per step of detected slip, N."""
     contact_threshold: float = 0.5

@@ -46,6 +46,13 @@ class PandaConfig:
     """Lateral friction coefficient of the finger pads."""
     ik_iterations: int = 20
     """Iterations of PyBullet's damped-least-squares IK per control period."""
+    position_gain: float = 0.25
+    """Position gain of the arm's joint motors (PyBullet's default is 0.1). With 0.1
+    the end effector covered only ~45% of a commanded step within the control period
+    and kept drifting after the action stopped, so the same observation could need
+    different actions; 0.25 covers ~98% of a sustained command and coasts 1.5 mm
+    after it stops; 0.3 flung objects out of the scene under random actions (2 of
+    120 episodes) and 0.6 and above overshoot."""
 
     def __post_init__(self) -> None:
         if not (0.0 < self.finger_force <= self.finger_force_max <= 200.0):
@@ -57,6 +64,8 @@ class PandaConfig:
             raise ValueError(f"finger_friction={self.finger_friction!r} must be in (0, 5]")
         if not (1 <= self.ik_iterations <= 200):
             raise ValueError(f"ik_iterations={self.ik_iterations!r} must be in [1, 200]")
+        if not (0.0 < self.position_gain <= 1.0):
+            raise ValueError(f"position_gain={self.position_gain!r} must be in (0, 1]")
 
 
 def top_down_quaternion(client, yaw: float) -> tuple[float, float, float, float]:
@@ -107,6 +116,7 @@ class Panda:
                 frictionAnchor=True,
             )
         self._ranges = (_ARM_UPPER - _ARM_LOWER).tolist()
+        self._gains = [self.config.position_gain] * len(ARM_JOINTS)
         self.yaw = 0.0
         self.finger_target = FINGER_TRAVEL
         self.finger_force_cmd = self.config.finger_force
@@ -208,7 +218,12 @@ class Panda:
         # One array call; targets lie at most one action (3 cm) away, so the
         # joints need no separate speed cap.
         c.setJointMotorControlArray(
-            self.id, ARM_JOINTS, c.POSITION_CONTROL, targetPositions=q.tolist(), forces=_FORCE_LIST
+            self.id,
+            ARM_JOINTS,
+            c.POSITION_CONTROL,
+            targetPositions=q.tolist(),
+            forces=_FORCE_LIST,
+            positionGains=self._gains,
         )
 
     def _command_fingers(self) -> None:

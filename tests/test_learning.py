@@ -181,3 +181,12 @@ def test_the_start_curriculum_is_for_training_only():
     assert make_env(cfg).unwrapped.config.start_near == 0.0  # evaluation, videos
     with pytest.raises(ValueError, match="start_near"):
         TrainConfig(start_near=-0.1)
+
+
+def test_the_shipped_curriculum_config_loads():
+    from pathlib import Path
+
+    path = Path(__file__).parent.parent / "configs" / "lift_curriculum.toml"
+    cfg = TrainConfig.from_file(path)
+    assert (cfg.start_near, cfg.reward.low_approach, cfg.ppo.log_std_init) == (0.5, 0.0, -1.0)
+    assert cfg.ppo.gamma == PPOConfig().gamma  # everything else stays the paper's

@@ -149,7 +149,7 @@ def run_scripted(
             policy.reset()
             cost, ret, done, steps, info = 0.0, 0.0, False, 0, {}
             while not done:
-                action = policy(obs) + noise.normal(0.0, action_noise, 4) * (action_noise > 0)
+                action = policy(obs) + noise.normal(0.0, action_noise, 4)
                 obs, reward, terminated, truncated, info = env.step(action.astype(np.float32))
                 cost += info["cost"]
                 ret += reward

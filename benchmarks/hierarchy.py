@@ -11,12 +11,15 @@ evaluation success, mean episode cost (evaluation, mean policy) and retries
 per episode.
 
     python benchmarks/hierarchy.py [--tasks lift place] [--seeds 3] [--steps 200000]
+        [--config FILE]   (base TrainConfig, e.g. configs/lift_curriculum.toml; the task,
+                           policy, seed, budget, full observation and normalisation are set here)
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -41,8 +44,11 @@ def steps_to(rows: list[dict], level: float = 0.9, window: int = WINDOW) -> int 
     return None
 
 
-def run_one(task: str, policy: str, seed: int, steps: int, out: Path, episodes: int) -> dict:
-    cfg = TrainConfig(
+def run_one(
+    base: TrainConfig, task: str, policy: str, seed: int, steps: int, out: Path, episodes: int
+) -> dict:
+    cfg = replace(
+        base,
         env=ENV_OF[task],
         obs_mode="full",
         normalize_obs=True,
@@ -104,12 +110,14 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=200_000)
     ap.add_argument("--episodes", type=int, default=40, help="evaluation episodes per run")
     ap.add_argument("--out", type=Path, default=Path("runs/hierarchy"))
+    ap.add_argument("--config", default="", help="base TrainConfig file (default: paper's)")
     args = ap.parse_args()
+    base = TrainConfig.from_file(args.config) if args.config else TrainConfig()
     results = {}
     for task in args.tasks:
         for policy in args.policies:
             results[task, policy] = [
-                run_one(task, policy, s, args.steps, args.out, args.episodes)
+                run_one(base, task, policy, s, args.steps, args.out, args.episodes)
                 for s in range(args.start_seed, args.start_seed + args.seeds)
             ]
             print(f"{task} {policy}: {json.dumps(results[task, policy])}", flush=True)

@@ -5,12 +5,16 @@ defaults (200 epochs x 1000 steps; the same runs as ``safegrasp compare``),
 then, if stable-baselines3 is installed (bench-only: ``pip install
 stable-baselines3``), SB3's PPO on the same env, budget and worker count.
 Prints per algorithm: final training success rate, AverageEpCost (last 10
-epochs), CostRate, wall time and steps/s, and the steps/s ratio ours / SB3
+epochs), CostRate, wall time and steps/s, the evaluated success of the final mean
+policy from the paper's start (``--episodes`` seeded episodes on the cube, as
+``safegrasp eval``: the training success is not it when a start curriculum is on),
+and the steps/s ratio ours / SB3
 (overall: rollouts and updates; ``--sb3-steps`` gives SB3 a shorter budget
 when only its speed is wanted).
 
     python benchmarks/learning.py [--seeds 3] [--steps 200000] [--out runs/compare]
         [--config FILE]   (a TrainConfig file, as for ``safegrasp train --config``)
+        [--episodes 40]
 """
 
 from __future__ import annotations
@@ -24,10 +28,11 @@ from pathlib import Path
 import numpy as np
 
 from safegrasp.logger import read_csv
-from safegrasp.train import FINAL, TrainConfig, train
+from safegrasp.report.compare import ensure_run
+from safegrasp.train import TrainConfig, train
 
 
-def ours(base: TrainConfig, algo: str, seed: int, steps: int, out: Path) -> dict:
+def ours(base: TrainConfig, algo: str, seed: int, steps: int, out: Path, episodes: int) -> dict:
     cfg = replace(
         base,
         algo=algo,
@@ -35,12 +40,14 @@ def ours(base: TrainConfig, algo: str, seed: int, steps: int, out: Path) -> dict
         epochs=steps // 1000,
         run_dir=str(out / f"{algo}-s{seed}"),
     )
-    if not (cfg.path / FINAL).is_file():
-        train(cfg, resume=(cfg.path / "checkpoint.pt").is_file(), progress=False)
+    ensure_run(cfg, ["cube"], episodes, eval_seed=10_000, progress=False)
     rows = read_csv(cfg.path / "progress.csv")
     timing = read_csv(cfg.path / "timing.csv")
     last = rows[-10:]
+    cube = json.loads((cfg.path / "eval.json").read_text())["objects"]["cube"]
     return {
+        "eval_success": cube["success_rate"],
+        "eval_cost": cube["mean_episode_cost"],
         "success": float(np.nanmean([r["SuccessRate"] for r in last])),
         "ep_cost": float(np.nanmean([r["AverageEpCost"] for r in last])),
         "cost_rate": rows[-1]["CostRate"],
@@ -63,7 +70,13 @@ def sb3(base: TrainConfig, seed: int, steps: int) -> dict | None:
         n_envs=2,
         seed=seed,
         vec_env_cls=SubprocVecEnv,
-        env_kwargs={"obs_mode": base.obs_mode, "object": base.object, "reward": base.reward},
+        env_kwargs={
+            "obs_mode": base.obs_mode,
+            "object": base.object,
+            "reward": base.reward,
+            "max_episode_steps": base.max_ep_len,
+            "start_near": base.start_near,
+        },
     )
     # The paper's network, rollout size and learning rate; SB3's own minibatch update.
     model = PPO(
@@ -91,6 +104,7 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=200_000)
     parser.add_argument("--out", default="runs/compare")
     parser.add_argument("--no-sb3", action="store_true")
+    parser.add_argument("--episodes", type=int, default=40, help="evaluation episodes per run")
     parser.add_argument("--config", default="", help="base TrainConfig file (default: paper's)")
     parser.add_argument(
         "--sb3-steps",
@@ -103,13 +117,15 @@ def main() -> None:
     base = TrainConfig.from_file(args.config) if args.config else TrainConfig()
     table = {}
     for algo in ("ppo", "cppo"):
-        table[algo] = [ours(base, algo, s, args.steps, out) for s in range(args.seeds)]
+        table[algo] = [
+            ours(base, algo, s, args.steps, out, args.episodes) for s in range(args.seeds)
+        ]
     print(f"PandaLift-v0, cube, {args.steps} steps, seeds 0..{args.seeds - 1}, 2 envs\n")
     print(
         "| algorithm | final success (last 10 epochs) | AverageEpCost (last 10) | CostRate | "
-        "wall time (s) | steps/s (rollout) |"
+        "wall time (s) | steps/s (rollout) | eval success | eval mean cost |"
     )
-    print("| --- | --- | --- | --- | --- | --- |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
     for algo, rs in table.items():
 
         def ms(key, spec, rs=rs):
@@ -118,8 +134,10 @@ def main() -> None:
 
         print(
             f"| {algo} | {ms('success', '.2f')} | {ms('ep_cost', '.1f')} | {ms('cost_rate', '.4f')} | "
-            f"{ms('wall', '.0f')} | {ms('sps', '.0f')} |"
+            f"{ms('wall', '.0f')} | {ms('sps', '.0f')} | {ms('eval_success', '.2f')} | "
+            f"{ms('eval_cost', '.1f')} |"
         )
+        print(f"|   per seed | eval success {[round(r['eval_success'], 2) for r in rs]} |")
     result = {"ours": table}
     if not args.no_sb3:
         budget = args.sb3_steps or args.steps

@@ -27,13 +27,17 @@ class Demo:
     """Training epochs of 1000 steps (the paper's 200)."""
     episodes: int = 40
     """Evaluation episodes per object."""
+    config: str = ""
+    """A TrainConfig file to train with instead of the paper's defaults (its epochs
+    give way to ``--epochs``), e.g. configs/lift_curriculum.toml."""
 
     def run(self) -> None:
         from safegrasp.render import record, save_video
         from safegrasp.report.compare import compare
         from safegrasp.train import TrainConfig
 
-        base = TrainConfig(epochs=self.epochs)
+        base = TrainConfig.from_file(self.config) if self.config else TrainConfig()
+        base = replace(base, epochs=self.epochs)
         report = compare(
             ["cppo"],
             seeds=1,

@@ -127,23 +127,30 @@ def evaluate(
     policy_id = _policy_id(run_dir)
     path = run_dir / "episodes.jsonl"
     previous = read_records(path) if path.is_file() else []
+    seeds = list(range(seed, seed + episodes))
+
+    def asked(r: dict, name: str) -> bool:  # an episode this call is for
+        return (
+            r["object"] == name
+            and r.get("policy_id") == policy_id
+            and r.get("stochastic") == stochastic
+            and r["seed"] in seeds
+        )
+
+    # Episodes of other objects, seeds, modes or policies stay in the file.
+    kept = [r for r in previous if not any(asked(r, name) for name in objects)]
     records: list[dict] = []
     for name in objects:
         # An interrupted evaluation resumes: an object already done with this
         # policy, these seeds and this mode is not run again.
-        done = [
-            r
-            for r in previous
-            if r["object"] == name
-            and r.get("policy_id") == policy_id
-            and r.get("stochastic") == stochastic
-        ]
-        if sorted(r["seed"] for r in done) == list(range(seed, seed + episodes)):
+        done = [r for r in previous if asked(r, name)]
+        if sorted(r["seed"] for r in done) == seeds:
             records += sorted(done, key=lambda r: r["seed"])
         else:
             fresh = run_episodes(actor, cfg, name, episodes, seed, stochastic)
             records += [{**r, "policy_id": policy_id, "stochastic": stochastic} for r in fresh]
-        write_text(path, "".join(json.dumps(r) + "\n" for r in records))  # after every object
+        lines = (json.dumps(r) + "\n" for r in kept + records)
+        write_text(path, "".join(lines))  # after every object
     result = metrics_from_records(records, cfg, episodes, seed, stochastic)
     write_json(run_dir / "eval.json", result)
     write_text(run_dir / "eval.md", eval_markdown(result))

@@ -79,6 +79,12 @@ class TrainConfig:
     """Training envs only: probability of starting an episode with the gripper just
     above the object (``EnvConfig.start_near``); evaluation always starts at the
     layout's start. 0: the paper's single start."""
+    start_holding: float = 0.0
+    """Training envs only: probability of starting with the object already held
+    (``EnvConfig.start_holding``; the carry and release of Place get data)."""
+    start_near_end: float | None = None
+    """If set, ``start_near`` changes linearly over the epochs from ``start_near`` (first
+    epoch) to this (last epoch): a curriculum that ends at the evaluation's start."""
 
     def __post_init__(self) -> None:
         if self.algo not in ALGOS:
@@ -112,7 +118,19 @@ class TrainConfig:
                 obs_mode=self.obs_mode,
                 grasp_mechanics=tuple(self.grasp_mechanics),
                 start_near=self.start_near,
+                start_holding=self.start_holding,
             )
+            if self.start_near_end is not None:
+                EnvConfig.from_kwargs(
+                    start_near=self.start_near_end, start_holding=self.start_holding
+                )
+
+    def start_near_at(self, epoch: int) -> float:
+        """The training envs' ``start_near`` in ``epoch`` (0-based)."""
+        if self.start_near_end is None:
+            return self.start_near
+        frac = epoch / max(1, self.epochs - 1)
+        return self.start_near + (self.start_near_end - self.start_near) * frac
 
     @property
     def experts(self) -> tuple[int, int]:
@@ -185,7 +203,7 @@ def make_env(
     cfg: TrainConfig, render_mode: str | None = None, training: bool = False, **overrides
 ) -> gym.Env:
     """One environment of the run (``overrides`` change safegrasp options, e.g. object);
-    ``training`` adds the training-only start curriculum (``start_near``)."""
+    ``training`` adds the training-only start curricula (``start_near``, ``start_holding``)."""
     kwargs: dict = {"max_episode_steps": cfg.max_ep_len}
     if cfg.env.startswith("safegrasp/"):
         kwargs.update(
@@ -195,6 +213,7 @@ def make_env(
             phase_rewards=cfg.policy == "hierarchical",
             reward=cfg.reward,
             start_near=cfg.start_near if training else 0.0,
+            start_holding=cfg.start_holding if training else 0.0,
         )
         kwargs.update(overrides)
         if render_mode:
@@ -208,15 +227,18 @@ def _make_vector(cfg: TrainConfig) -> gym.vector.VectorEnv:
     return vec_cls(fns, autoreset_mode=AutoresetMode.SAME_STEP)
 
 
-def _check_resume(cfg: TrainConfig, saved: dict, path: Path) -> None:
+def check_same_run(cfg: TrainConfig, saved: dict, path: Path, finished: bool = False) -> None:
+    """Raise unless ``saved`` (a run's stored config) is ``cfg`` up to what a resume may
+    change (output options, and the epochs unless the run is ``finished`` and reused)."""
     mine, theirs = cfg.to_dict(), TrainConfig.from_dict(saved).to_dict()  # defaults filled in
-    for key in ("epochs", "run_dir", "tensorboard", "vector", "torch_threads"):  # may change
+    may_change = ("run_dir", "tensorboard", "vector", "torch_threads")
+    for key in may_change if finished else (*may_change, "epochs"):
         mine.pop(key, None)
         theirs.pop(key, None)
     diff = sorted(k for k in set(mine) | set(theirs) if mine.get(k) != theirs.get(k))
     if diff:
         raise ValueError(
-            f"{path} belongs to another config (differs in {diff}); use a new --run-dir"
+            f"{path} belongs to another config (differs in {diff}); use another run directory"
         )
 
 
@@ -227,7 +249,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
     start_epoch, state = 0, None
     if resume:
         state = load_checkpoint(ckpt_path)
-        _check_resume(cfg, state["config"], run_dir)
+        check_same_run(cfg, state["config"], run_dir)
         start_epoch = int(state["epoch"])
     elif ckpt_path.exists():
         raise ValueError(f"{run_dir} already holds a run; pass --resume to continue it")
@@ -262,6 +284,8 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
     try:
         for epoch in range(start_epoch, cfg.epochs):
             t0 = time.perf_counter()
+            if cfg.start_near_end is not None:
+                envs.call("set_start_near", cfg.start_near_at(epoch))
             stats = collect_epoch(cfg, envs, learner, buf, epoch, totals, norm)
             t_roll = time.perf_counter() - t0
             info = learner.update(
@@ -275,6 +299,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
                 "CumulativeCost": totals["cost"],
                 "CostRate": totals["cost"] / totals["steps"],
                 "SimFaults": totals["faults"],
+                "StartNear": cfg.start_near_at(epoch),
                 "StepsPerSec": cfg.steps_per_epoch / t_roll,
                 "Time": time.perf_counter() - t0,
             }

@@ -222,5 +222,47 @@ def test_a_near_start_puts_the_open_gripper_just_above_the_object():
     env = make(start_near=0.0)
     env.reset(seed=0)
     np.testing.assert_allclose(env.unwrapped.panda.ee_position(), (0.45, -0.25, 0.28), atol=2e-3)
+    env.unwrapped.set_start_near(1.0)  # the curriculum's schedule changes it between resets
+    env.reset(seed=0)
+    offset = env.unwrapped.panda.ee_position() - env.unwrapped._grasp_target()
+    assert np.all(offset >= low - 0.005) and np.all(offset <= high + 0.005), offset
     with pytest.raises(ValueError, match="start_near=1.5"):
         make(start_near=1.5)
+    with pytest.raises(ValueError, match="start_near=1.5"):
+        env.unwrapped.set_start_near(1.5)
+
+
+@pytest.mark.parametrize("task", ["lift", "place"])
+def test_a_held_start_begins_with_a_validated_grip_just_off_the_table(task):
+    from safegrasp.envs.core import HOLD_LIFT
+
+    env = make(f"safegrasp/Panda{task.title()}-v0", start_holding=1.0)
+    for seed in range(3):
+        obs, info = env.reset(seed=seed)
+        u = env.unwrapped
+        bottom = u.geom.center[2] - u.spec_obj.height / 2
+        assert u.grasped and info["phase"] == ("lift" if task == "lift" else "carry")
+        assert HOLD_LIFT / 2 < bottom < 2 * HOLD_LIFT, bottom
+        assert (u.steps, u.cost_total, info["retries"]) == (0, 0.0, 0)  # counters from zero
+        assert u.memory.paid_stable  # the one-off bonus is not paid again
+        for _ in range(4):
+            _, _, _, _, info = env.step(np.array([0.0, 0.0, 1.0, 1.0]))
+        assert u.grasped and u.geom.center[2] > bottom + 0.08  # a real grip: it lifts
+    with pytest.raises(ValueError, match=r"start_near=0.6 \+ start_holding=0.5"):
+        make(start_near=0.6, start_holding=0.5)
+
+
+def test_the_place_funnel_has_its_own_weight():
+    from safegrasp.envs.config import RewardConfig
+
+    def distances(**weights):
+        env = make("safegrasp/PandaPlace-v0", reward=RewardConfig(**weights))
+        env.reset(seed=0)
+        u = env.unwrapped
+        return u._distances(u.panda.ee_position()), u.geom.center, u.goal
+
+    (_, funnel), center, goal = distances(low_approach=0.0)  # low_place keeps its 2
+    (_, straight), _, _ = distances(low_approach=2.0, low_place=0.0)
+    h = np.hypot(*(center - goal)[:2])
+    np.testing.assert_allclose(straight, h + abs(center[2] - goal[2]))
+    np.testing.assert_allclose(funnel, straight + 2.0 * h)  # low beside the shelf: farther

@@ -44,6 +44,33 @@ def test_evaluation_is_reproducible(tiny_run):
     assert a == b
 
 
+def test_a_later_evaluation_keeps_the_episodes_of_earlier_ones(tmp_path, tiny_run):
+    import shutil
+
+    from safegrasp.evaluate import read_records
+
+    run = tmp_path / "copy"
+    shutil.copytree(tiny_run, run)
+    (run / "episodes.jsonl").unlink(missing_ok=True)
+    evaluate(run, objects=["cube"], episodes=2, seed=5)
+    result = evaluate(run, objects=["soap"], episodes=2, seed=5)
+    assert set(result["objects"]) == {"soap"}  # eval.json: this evaluation
+    recs = read_records(run / "episodes.jsonl")
+    assert sorted((r["object"], r["seed"]) for r in recs) == [
+        ("cube", 5),
+        ("cube", 6),
+        ("soap", 5),
+        ("soap", 6),
+    ]
+    evaluate(run, objects=["soap"], episodes=2, seed=6)  # overlapping seeds: no duplicates
+    recs = read_records(run / "episodes.jsonl")
+    assert sorted((r["object"], r["seed"]) for r in recs if r["object"] == "soap") == [
+        ("soap", 5),
+        ("soap", 6),
+        ("soap", 7),
+    ]
+
+
 def test_unknown_object_is_named(tiny_run):
     with pytest.raises(ValueError, match="banana"):
         evaluate(tiny_run, objects=["banana"], episodes=1)

@@ -81,6 +81,15 @@ def test_resume_refuses_another_config(tmp_path):
         train(toy_config("ppo", tmp_path / "r", epochs=4), resume=True, progress=False)
 
 
+def test_a_finished_run_is_reused_only_for_its_own_config(tmp_path):
+    from safegrasp.report.compare import ensure_run
+
+    train(toy_config("cppo", tmp_path / "r", epochs=2), progress=False)
+    for other in (toy_config("ppo", tmp_path / "r", epochs=2), toy_config("cppo", tmp_path / "r")):
+        with pytest.raises(ValueError, match=r"another config \(differs in \['(algo|epochs)'\]"):
+            ensure_run(other, ["cube"], 1, eval_seed=0, progress=False)
+
+
 def test_a_fresh_run_refuses_to_overwrite(tmp_path):
     train(toy_config("ppo", tmp_path / "r", epochs=1), progress=False)
     with pytest.raises(ValueError, match="--resume"):
@@ -163,30 +172,65 @@ def test_reward_weights_reach_the_env_and_survive_the_saved_config(tmp_path):
 
 
 def test_a_run_saved_before_the_reward_field_still_resumes(tmp_path):
-    from safegrasp.train import _check_resume
+    from safegrasp.train import check_same_run
 
     cfg = TrainConfig(run_dir=str(tmp_path))
     old = cfg.to_dict()
     del old["reward"]
-    _check_resume(cfg, old, tmp_path)  # defaults fill the missing field
+    check_same_run(cfg, old, tmp_path)  # defaults fill the missing field
     with pytest.raises(ValueError, match="reward"):
-        _check_resume(cfg, {**old, "reward": {"precision": 2.0}}, tmp_path)
+        check_same_run(cfg, {**old, "reward": {"precision": 2.0}}, tmp_path)
 
 
 def test_the_start_curriculum_is_for_training_only():
     from safegrasp.train import make_env
 
-    cfg = TrainConfig(start_near=0.5)
-    assert make_env(cfg, training=True).unwrapped.config.start_near == 0.5
-    assert make_env(cfg).unwrapped.config.start_near == 0.0  # evaluation, videos
+    cfg = TrainConfig(start_near=0.5, start_holding=0.25)
+    trained, shown = make_env(cfg, training=True).unwrapped, make_env(cfg).unwrapped
+    assert (trained.config.start_near, trained.config.start_holding) == (0.5, 0.25)
+    assert (shown.config.start_near, shown.config.start_holding) == (0.0, 0.0)  # eval, videos
     with pytest.raises(ValueError, match="start_near"):
         TrainConfig(start_near=-0.1)
 
 
-def test_the_shipped_curriculum_config_loads():
+def test_an_annealed_start_curriculum_reaches_the_training_envs(tmp_path, monkeypatch):
+    from safegrasp.envs.core import SafeGraspEnv
+
+    seen = []
+    original = SafeGraspEnv.set_start_near
+
+    def record(self, p):
+        seen.append(p)
+        original(self, p)
+
+    monkeypatch.setattr(SafeGraspEnv, "set_start_near", record)
+    cfg = TrainConfig(
+        start_near=1.0,
+        start_near_end=0.0,
+        epochs=3,
+        steps_per_epoch=8,
+        max_ep_len=4,
+        vector="sync",
+        run_dir=str(tmp_path),
+        tensorboard=False,
+    )
+    assert [cfg.start_near_at(e) for e in range(3)] == [1.0, 0.5, 0.0]
+    assert TrainConfig(start_near=0.3).start_near_at(99) == 0.3  # no schedule: constant
+    train(cfg, progress=False)
+    assert [r["StartNear"] for r in read_csv(tmp_path / "progress.csv")] == [1.0, 0.5, 0.0]
+    assert seen == [1.0, 1.0, 0.5, 0.5, 0.0, 0.0]  # both envs, every epoch
+    with pytest.raises(ValueError, match="start_near=2"):
+        TrainConfig(start_near_end=2.0)
+
+
+def test_the_shipped_curriculum_configs_load():
     from pathlib import Path
 
-    path = Path(__file__).parent.parent / "configs" / "lift_curriculum.toml"
-    cfg = TrainConfig.from_file(path)
+    configs = Path(__file__).parent.parent / "configs"
+    cfg = TrainConfig.from_file(configs / "lift_curriculum.toml")
     assert (cfg.start_near, cfg.reward.low_approach, cfg.ppo.log_std_init) == (0.5, 0.0, -1.0)
     assert cfg.ppo.gamma == PPOConfig().gamma  # everything else stays the paper's
+    place = TrainConfig.from_file(configs / "place_curriculum.toml")
+    assert place.env == "safegrasp/PandaPlace-v0" and place.max_ep_len == 150
+    assert (place.reward, place.ppo) == (cfg.reward, cfg.ppo)
+    assert (place.start_near, place.start_holding) == (0.3, 0.4)

@@ -105,6 +105,10 @@ class RewardConfig:
     place_height: float = 0.06
     """Place: height (m) above the goal from which the object comes down onto the
     shelf; its distance to the goal is the same funnel (over the cabinet's wall)."""
+    low_place: float = 2.0
+    """Place: the funnel's ``low_approach`` for the object's way to the goal, so that
+    the approach can go without its funnel (``low_approach 0``) while the object
+    still comes down onto the shelf from above rather than through the wall."""
     first_contact: float = 2.0
     """Paid once, the first time both fingers touch the object (paper: +2)."""
     stable_contact: float = 3.0
@@ -124,10 +128,11 @@ class RewardConfig:
     point kept the distance term from ever saying so)."""
 
     def __post_init__(self) -> None:
-        if min(self.distance_weight, self.distance_cap, self.low_approach) < 0:
+        if min(self.distance_weight, self.distance_cap, self.low_approach, self.low_place) < 0:
             raise ValueError(
                 f"distance_weight={self.distance_weight!r}, distance_cap="
-                f"{self.distance_cap!r} and low_approach={self.low_approach!r} must be >= 0"
+                f"{self.distance_cap!r}, low_approach={self.low_approach!r} and "
+                f"low_place={self.low_place!r} must be >= 0"
             )
         if self.slip > 0 or self.contact_lost > 0 or self.push > 0:
             raise ValueError(
@@ -174,6 +179,12 @@ class EnvConfig:
     ``layout.ee_start``: a start-state curriculum for training, so the last
     centimetres of the approach and the grasp get data before the learner finds
     its way over the obstacle. 0 (the paper's single start) for evaluation."""
+    start_holding: float = 0.0
+    """Probability that a reset starts with the object already held: the open gripper
+    put at the grasp point, closed until the grip validates and lifted ``HOLD_LIFT``,
+    by the env's own steps (the episode's counters and cost then start from zero; the
+    one-off contact bonuses count as paid). A curriculum for the carry and release
+    of Place; ``start_near + start_holding <= 1``; 0 for evaluation."""
     phase_rewards: bool = False
     """Reward only the terms of the phase that acted (hierarchical training; see
     :data:`safegrasp.envs.rewards.PHASE_TERMS`); False: the paper's flat sum."""
@@ -208,8 +219,14 @@ class EnvConfig:
             raise ValueError(
                 f"lift_height={self.lift_height!r} must be in (0, {self.workspace_high[2]})"
             )
-        if not (0.0 <= self.start_near <= 1.0):
-            raise ValueError(f"start_near={self.start_near!r} must be a probability in [0, 1]")
+        for name in ("start_near", "start_holding"):
+            if not (0.0 <= getattr(self, name) <= 1.0):
+                raise ValueError(f"{name}={getattr(self, name)!r} must be a probability in [0, 1]")
+        if self.start_near + self.start_holding > 1.0:
+            raise ValueError(
+                f"start_near={self.start_near!r} + start_holding={self.start_holding!r} "
+                "must be <= 1 (they are probabilities of one draw)"
+            )
         if self.layout is None:
             object.__setattr__(
                 self, "layout", PLACE_LAYOUT if self.task == "place" else LIFT_LAYOUT

@@ -14,6 +14,7 @@ position, clipped to the workspace; ``g > 0`` closes the gripper.
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Any
 
 import gymnasium as gym
@@ -54,6 +55,10 @@ REST_SPEED = 0.05
 NEAR_START = ((-0.03, 0.03), (-0.03, 0.03), (0.04, 0.12))
 """Ranges (m) of a near start's offset from the grasp point (x, y, height above it)
 when ``EnvConfig.start_near`` picks one: open fingers clear of the object's top."""
+HOLD_LIFT = 0.03
+"""How far (m) a held start (``EnvConfig.start_holding``) lifts the object off the table."""
+HOLD_STEPS = 12
+"""Steps a held start may close for before it lifts anyway."""
 
 
 class SafeGraspEnv(gym.Env):
@@ -124,7 +129,14 @@ class SafeGraspEnv(gym.Env):
         self._build_props(obj_xy, obj_yaw, obs_xy)
         self.geom = self._geometry()
         self.object_start = self.geom.center[:2].copy()
-        self.panda.reset(self._ee_start(rng), yaw=self._target_yaw(holding=False, current=0.0))
+        start = self._start_kind(rng)
+        ee_start = np.array(lay.ee_start)
+        if start == "near":
+            low, high = np.array(NEAR_START).T
+            ee_start = self._grasp_target() + rng.uniform(low, high)
+        elif start == "holding":
+            ee_start = self._grasp_target()
+        self.panda.reset(ee_start, yaw=self._target_yaw(holding=False, current=0.0))
         self.gripper.reset()
         self.validator.reset()
         self.memory = ContactMemory()
@@ -135,16 +147,45 @@ class SafeGraspEnv(gym.Env):
         self.cost_total = 0.0
         self.goal = self._goal()
         self._last_obs = self._observe()
+        if start == "holding":
+            self._pick_up()
         return self._last_obs.copy(), self._info(cost=0.0, success=False, terms={})
 
-    def _ee_start(self, rng: np.random.Generator) -> np.ndarray:
-        """Where the gripper starts: ``layout.ee_start``, or with probability
-        ``start_near`` a random point just above the grasp point (no draw when 0,
-        so the paper's resets are unchanged)."""
-        if self.config.start_near > 0 and rng.uniform() < self.config.start_near:
-            low, high = np.array(NEAR_START).T
-            return self._grasp_target() + rng.uniform(low, high)
-        return np.array(self.config.layout.ee_start)
+    def set_start_near(self, probability: float) -> None:
+        """Change ``start_near`` from the next reset on (the training curriculum's schedule)."""
+        self.config = replace(self.config, start_near=float(probability))
+
+    def _start_kind(self, rng: np.random.Generator) -> str:
+        """How the episode starts: "layout" (``layout.ee_start``), "near" (the open
+        gripper just above the grasp point, probability ``start_near``) or "holding"
+        (probability ``start_holding``). One draw, and none when both are 0, so the
+        paper's resets are unchanged."""
+        near, hold = self.config.start_near, self.config.start_holding
+        if near + hold <= 0:
+            return "layout"
+        u = rng.uniform()
+        return "holding" if u < hold else "near" if u < hold + near else "layout"
+
+    def _pick_up(self) -> None:
+        """A held start: from the grasp point, close until the grip validates (at most
+        ``HOLD_STEPS``), lift ``HOLD_LIFT``, hold until the grip validates again (the
+        lift's jerk can flag a slip), then zero the episode's counters (steps, cost, retries)."""
+
+        def hold() -> None:
+            for _ in range(HOLD_STEPS):
+                if self.grasped:
+                    return
+                self.step(np.array([0.0, 0.0, 0.0, 1.0]))
+
+        hold()
+        top = self.panda.ee_position()[2] + HOLD_LIFT
+        for _ in range(3):  # from rest one step covers about half its command
+            step = min(1.0, (top - self.panda.ee_position()[2]) / self.config.action_scale)
+            if step <= 0.1:
+                break
+            self.step(np.array([0.0, 0.0, step, 1.0]))
+        hold()
+        self.steps, self.cost_total, self.coordinator.retries = 0, 0.0, 0
 
     def _geometry(self) -> ObjectGeometry:
         if self.config.uses("geometry"):
@@ -268,9 +309,7 @@ class SafeGraspEnv(gym.Env):
         if task == "reach":
             return d, 0.0
         if task == "place":
-            return d, approach_distance(
-                self.geom.center, self.goal, rc.place_height, rc.low_approach
-            )
+            return d, approach_distance(self.geom.center, self.goal, rc.place_height, rc.low_place)
         return d, max(0.0, float(self.goal[2] - self.geom.center[2]))
 
     def _success(self, ee: np.ndarray, grasped: bool) -> bool:

@@ -1,6 +1,7 @@
 """``safegrasp compare``: train what is missing, evaluate, and write the report.
 
-Runs live in ``out/<algo>-s<seed>``. A run with ``final.pt`` is reused; one
+Runs live in ``out/<algo>-s<seed>``. A run with ``final.pt`` is reused (if it was
+trained with the same config; otherwise an error names the difference); one
 with only a checkpoint is resumed; an evaluated run (``eval.json`` with the
 requested episodes) is not evaluated again.
 """
@@ -11,9 +12,10 @@ import json
 from dataclasses import replace
 from pathlib import Path
 
+from safegrasp.checkpoint import load_checkpoint
 from safegrasp.evaluate import evaluate
 from safegrasp.report.report import write_report
-from safegrasp.train import CHECKPOINT, FINAL, TrainConfig, train
+from safegrasp.train import CHECKPOINT, FINAL, TrainConfig, check_same_run, train
 
 
 def ensure_run(
@@ -21,7 +23,9 @@ def ensure_run(
 ) -> Path:
     """Train (or resume) and evaluate ``cfg`` unless that is already done; return its directory."""
     run = cfg.path
-    if not (run / FINAL).is_file():
+    if (run / FINAL).is_file():
+        check_same_run(cfg, load_checkpoint(run / FINAL)["config"], run, finished=True)
+    else:
         train(cfg, resume=(run / CHECKPOINT).is_file(), progress=progress)
     done = run / "eval.json"
     if done.is_file():

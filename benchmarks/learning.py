@@ -23,13 +23,14 @@ import argparse
 import json
 import time
 from dataclasses import replace
+from functools import partial
 from pathlib import Path
 
 import numpy as np
 
 from safegrasp.logger import read_csv
 from safegrasp.report.compare import ensure_run
-from safegrasp.train import TrainConfig, train
+from safegrasp.train import TrainConfig, make_env, train
 
 
 def ours(base: TrainConfig, algo: str, seed: int, steps: int, out: Path, episodes: int) -> dict:
@@ -63,20 +64,9 @@ def sb3(base: TrainConfig, seed: int, steps: int) -> dict | None:
         from stable_baselines3.common.vec_env import SubprocVecEnv
     except ImportError:
         return None
-    import safegrasp  # noqa: F401
-
+    # The same training envs as ours (options, episode cap, start curricula).
     venv = make_vec_env(
-        base.env,
-        n_envs=2,
-        seed=seed,
-        vec_env_cls=SubprocVecEnv,
-        env_kwargs={
-            "obs_mode": base.obs_mode,
-            "object": base.object,
-            "reward": base.reward,
-            "max_episode_steps": base.max_ep_len,
-            "start_near": base.start_near,
-        },
+        partial(make_env, base, training=True), n_envs=2, seed=seed, vec_env_cls=SubprocVecEnv
     )
     # The paper's network, rollout size and learning rate; SB3's own minibatch update.
     model = PPO(

@@ -41,7 +41,7 @@ def load_policy(run_dir: Path) -> tuple[NormalizedActor, TrainConfig]:
     cfg = TrainConfig.from_dict(state["config"])
     obs_dim = int(state["obs_dim"])
     actor = make_actor(
-        obs_dim, int(state["act_dim"]), cfg.ppo.hidden_sizes, cfg.ppo.log_std_init, *cfg.experts
+        obs_dim, int(state["act_dim"]), cfg.ppo.hidden_sizes, cfg.ppo.initial_log_std, *cfg.experts
     )
     try:
         actor.load_state_dict(actor_state)

@@ -75,6 +75,9 @@ class TrainConfig:
     coordinator's phase; each phase rewarded by its own terms; needs obs_mode full)."""
     reward: RewardConfig = field(default_factory=RewardConfig)
     """Reward weights of the safegrasp envs (``--reward.precision-scale 0.05``, ...)."""
+    guard_descent: float = 0.0
+    """The env's guarded descent (``EnvConfig.guard_descent``, m; in training and
+    evaluation alike, as it is part of the env): 0, the paper's, is off."""
     start_near: float = 0.0
     """Training envs only: probability of starting an episode with the gripper just
     above the object (``EnvConfig.start_near``); evaluation always starts at the
@@ -82,6 +85,9 @@ class TrainConfig:
     start_holding: float = 0.0
     """Training envs only: probability of starting with the object already held
     (``EnvConfig.start_holding``; the carry and release of Place get data)."""
+    start_shelf: float = 0.0
+    """Training envs only, Place: probability of starting with the object held just
+    above the cabinet's shelf (``EnvConfig.start_shelf``; the release gets data)."""
     start_near_end: float | None = None
     """If set, ``start_near`` changes linearly over the epochs from ``start_near`` (first
     epoch) to this (last epoch): a curriculum that ends at the evaluation's start."""
@@ -117,13 +123,20 @@ class TrainConfig:
                 object=self.object,
                 obs_mode=self.obs_mode,
                 grasp_mechanics=tuple(self.grasp_mechanics),
-                start_near=self.start_near,
-                start_holding=self.start_holding,
+                guard_descent=self.guard_descent,
+                **self.starts(),
             )
             if self.start_near_end is not None:
-                EnvConfig.from_kwargs(
-                    start_near=self.start_near_end, start_holding=self.start_holding
-                )
+                end = {**self.starts(), "start_near": self.start_near_end}
+                EnvConfig.from_kwargs(task=task_of(self.env), **end)
+
+    def starts(self) -> dict[str, float]:
+        """The training envs' start curricula (``EnvConfig.start_*``) at the first epoch."""
+        return {
+            "start_near": self.start_near,
+            "start_holding": self.start_holding,
+            "start_shelf": self.start_shelf,
+        }
 
     def start_near_at(self, epoch: int) -> float:
         """The training envs' ``start_near`` in ``epoch`` (0-based)."""
@@ -172,8 +185,9 @@ class TrainConfig:
             if bad:
                 raise ValueError(f"unknown ppo option(s) {bad}; valid: {sorted(ppo_known)}")
             ppo = dict(data["ppo"])
-            if "hidden_sizes" in ppo:
-                ppo["hidden_sizes"] = tuple(ppo["hidden_sizes"])
+            for name in ("hidden_sizes", "log_std_init_dims"):
+                if name in ppo:
+                    ppo[name] = tuple(ppo[name])
             data["ppo"] = PPOConfig(**ppo)
         if "grasp_mechanics" in data:
             data["grasp_mechanics"] = tuple(data["grasp_mechanics"])
@@ -203,7 +217,7 @@ def make_env(
     cfg: TrainConfig, render_mode: str | None = None, training: bool = False, **overrides
 ) -> gym.Env:
     """One environment of the run (``overrides`` change safegrasp options, e.g. object);
-    ``training`` adds the training-only start curricula (``start_near``, ``start_holding``)."""
+    ``training`` adds the training-only start curricula (``TrainConfig.starts``)."""
     kwargs: dict = {"max_episode_steps": cfg.max_ep_len}
     if cfg.env.startswith("safegrasp/"):
         kwargs.update(
@@ -212,8 +226,8 @@ def make_env(
             grasp_mechanics=tuple(cfg.grasp_mechanics),
             phase_rewards=cfg.policy == "hierarchical",
             reward=cfg.reward,
-            start_near=cfg.start_near if training else 0.0,
-            start_holding=cfg.start_holding if training else 0.0,
+            guard_descent=cfg.guard_descent,
+            **(cfg.starts() if training else {}),
         )
         kwargs.update(overrides)
         if render_mode:

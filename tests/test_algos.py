@@ -213,3 +213,17 @@ def test_normaliser_passes_the_selector_entry_through():
     norm.update(np.array([[10.0, 0.0], [20.0, 2.0], [30.0, 4.0]]))
     z = norm(np.array([[20.0, 2.0]]))
     assert z[0, 0] == pytest.approx(0.0, abs=1e-3) and z[0, 1] == 2.0
+
+
+def test_the_initial_log_std_can_differ_per_action_dimension():
+    cfg = PPOConfig(log_std_init=-1.0, log_std_init_dims=(-1.0, -1.0, 0.0))
+    ac = ActorCritic(3, 3, (8,), cfg.initial_log_std)
+    std = ac.pi.distribution(torch.zeros(1, 3)).stddev[0]
+    assert torch.allclose(std, torch.tensor([math.exp(-1), math.exp(-1), 1.0]))
+    experts = ActorCritic(3, 3, (8,), cfg.initial_log_std, experts=2, expert_column=2)
+    assert experts.pi.log_std.shape == (2, 3) and float(experts.pi.log_std[1, 2]) == 0.0
+    assert PPOConfig(log_std_init=-0.7).initial_log_std == -0.7  # empty: the scalar
+    with pytest.raises(ValueError, match=r"log_std_init_dims=\[-1.0, 0.0\] has 2 values"):
+        ActorCritic(3, 3, (8,), (-1.0, 0.0))
+    with pytest.raises(ValueError, match="must be finite"):
+        PPOConfig(log_std_init_dims=(float("nan"),))

@@ -209,7 +209,7 @@ def test_the_arm_covers_a_sustained_command_within_the_control_period():
 
 
 def test_a_near_start_puts_the_open_gripper_just_above_the_object():
-    from safegrasp.envs.core import NEAR_START
+    from safegrasp.envs.starts import NEAR_START
 
     env = make(start_near=1.0)
     low, high = np.array(NEAR_START).T
@@ -234,7 +234,7 @@ def test_a_near_start_puts_the_open_gripper_just_above_the_object():
 
 @pytest.mark.parametrize("task", ["lift", "place"])
 def test_a_held_start_begins_with_a_validated_grip_just_off_the_table(task):
-    from safegrasp.envs.core import HOLD_LIFT
+    from safegrasp.envs.starts import HOLD_LIFT
 
     env = make(f"safegrasp/Panda{task.title()}-v0", start_holding=1.0)
     for seed in range(3):
@@ -252,6 +252,31 @@ def test_a_held_start_begins_with_a_validated_grip_just_off_the_table(task):
         make(start_near=0.6, start_holding=0.5)
 
 
+def test_a_shelf_start_holds_the_object_above_the_shelf_and_letting_go_places_it():
+    from safegrasp.envs.starts import SHELF_LIFT, SHELF_START
+
+    env = make("safegrasp/PandaPlace-v0", start_shelf=1.0)
+    lay = env.unwrapped.config.layout
+    for seed in range(3):
+        obs, info = env.reset(seed=seed)
+        u = env.unwrapped
+        bottom = u.geom.center[2] - u.spec_obj.height / 2 - lay.shelf_height
+        offset = np.abs(u.geom.center[:2] - np.array(lay.cabinet_center))
+        assert u.grasped and info["phase"] in ("carry", "release")
+        assert np.all(offset <= np.array(SHELF_START) + 0.005), offset
+        assert SHELF_LIFT[0] / 2 < bottom < SHELF_LIFT[1] + 0.01, bottom
+        assert (u.steps, u.cost_total, info["retries"]) == (0, 0.0, 0)
+        for _ in range(15):  # open: it drops onto the shelf and comes to rest
+            _, _, term, _, info = env.step(np.array([0.0, 0.0, 0.0, -1.0]))
+            if term:
+                break
+        assert info["is_success"]
+    with pytest.raises(ValueError, match="start_shelf=0.5 needs the place task"):
+        make(start_shelf=0.5)
+    with pytest.raises(ValueError, match=r"start_holding=0.5 \+ start_shelf=0.6"):
+        make("safegrasp/PandaPlace-v0", start_holding=0.5, start_shelf=0.6)
+
+
 def test_the_place_funnel_has_its_own_weight():
     from safegrasp.envs.config import RewardConfig
 
@@ -266,3 +291,29 @@ def test_the_place_funnel_has_its_own_weight():
     h = np.hypot(*(center - goal)[:2])
     np.testing.assert_allclose(straight, h + abs(center[2] - goal[2]))
     np.testing.assert_allclose(funnel, straight + 2.0 * h)  # low beside the shelf: farther
+
+
+def test_the_guarded_descent_keeps_the_open_fingers_off_and_beside_the_object():
+    def lowest_beside(guard):
+        env = make(guard_descent=guard, start_near=1.0)
+        env.reset(seed=0)
+        u = env.unwrapped
+        top = u.geom.center[2] + u.geom.extents[2] / 2
+        aim = u._grasp_target() + [0.04, 0.0, 0.0]  # 4 cm beside the grasp point
+        low = 1.0
+        for _ in range(25):
+            ee = u.panda.ee_position()
+            env.step(np.array([*np.clip((aim - ee) / 0.03, -1, 1), -1.0]))
+            low = min(low, u.panda.ee_position()[2])
+        return low, top, u
+
+    low, top, _ = lowest_beside(0.0)
+    assert low < top  # unguarded, it goes down beside the object
+    low, top, u = lowest_beside(0.02)
+    assert low > top  # guarded, the end effector stays above the top
+    for _ in range(25):  # and over the grasp point it comes down to it
+        ee = u.panda.ee_position()
+        u.step(np.array([*np.clip((u._grasp_target() - ee) / 0.03, -1, 1), -1.0]))
+    assert np.linalg.norm(u.panda.ee_position() - u._grasp_target()) < 0.01
+    with pytest.raises(ValueError, match="guard_descent=0.5"):
+        make(guard_descent=0.5)

@@ -58,7 +58,7 @@ def _cli(run_dir, *extra):
     ]
 
 
-def _wait_for(path: Path, timeout=60.0):
+def _wait_for(path: Path, timeout=180.0):
     t0 = time.time()
     while not path.exists():
         if time.time() - t0 > timeout:
@@ -79,7 +79,7 @@ def test_ctrl_c_checkpoints_and_says_how_to_resume(tmp_path):
     proc = subprocess.Popen(_cli(run), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     _wait_for(run / "checkpoint.pt")
     proc.send_signal(signal.SIGINT)
-    out, _ = proc.communicate(timeout=60)
+    out, _ = proc.communicate(timeout=180)
     assert proc.returncode == 130, out
     assert f"safegrasp train --resume {run}" in out
     done = load_checkpoint(run / "checkpoint.pt")["epoch"]

@@ -43,3 +43,21 @@ def test_teacup_grasp_point_is_in_its_body_not_its_handle(world):
     assert np.linalg.norm(p[:2] - [0.5, 0.0]) < radius / 2
     handle_pos = np.array(world.client.getLinkState(world.body("object"), 0)[4])
     assert np.linalg.norm(p[:2] - handle_pos[:2]) > radius
+
+
+def test_the_guarded_descent_lets_the_fingers_down_only_around_the_object(world):
+    from safegrasp.grasp import guard_descent
+
+    if "object" in world.bodies:
+        world.remove("object")
+    build_object(world, CATALOGUE["cube"], np.array([0.5, 0.0]), 0.3)
+    g = extract_geometry(world, "object")
+    p = grasp_point(g)
+    floor = g.center[2] + g.extents[2] / 2 + TIP_CLEARANCE
+    beside = p + [0.03, 0.0, 0.0]
+    assert guard_descent(beside, g, p, 0.02)[2] == pytest.approx(floor)  # held up
+    np.testing.assert_allclose(guard_descent(beside, g, p, 0.02)[:2], beside[:2])
+    aligned = p + [0.01, -0.01, 0.0]
+    np.testing.assert_allclose(guard_descent(aligned, g, p, 0.02), aligned)  # let down
+    high = p + [0.1, 0.0, 0.1]
+    np.testing.assert_allclose(guard_descent(high, g, p, 0.02), high)  # above: untouched

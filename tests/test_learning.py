@@ -1,5 +1,7 @@
 """The runner end to end: a learning test that can fail, determinism, resume."""
 
+import json
+
 import numpy as np
 import pytest
 import toy_env
@@ -185,12 +187,21 @@ def test_a_run_saved_before_the_reward_field_still_resumes(tmp_path):
 def test_the_start_curriculum_is_for_training_only():
     from safegrasp.train import make_env
 
-    cfg = TrainConfig(start_near=0.5, start_holding=0.25)
+    cfg = TrainConfig(
+        env="safegrasp/PandaPlace-v0", start_near=0.5, start_holding=0.25, start_shelf=0.125
+    )
     trained, shown = make_env(cfg, training=True).unwrapped, make_env(cfg).unwrapped
-    assert (trained.config.start_near, trained.config.start_holding) == (0.5, 0.25)
-    assert (shown.config.start_near, shown.config.start_holding) == (0.0, 0.0)  # eval, videos
+    names = ("start_near", "start_holding", "start_shelf")
+    assert [getattr(trained.config, n) for n in names] == [0.5, 0.25, 0.125]
+    assert [getattr(shown.config, n) for n in names] == [0.0, 0.0, 0.0]  # eval, videos
     with pytest.raises(ValueError, match="start_near"):
         TrainConfig(start_near=-0.1)
+    with pytest.raises(ValueError, match="start_shelf=0.5 needs the place task"):
+        TrainConfig(start_shelf=0.5)
+    guarded = TrainConfig(guard_descent=0.02)  # part of the env: evaluation has it too
+    assert make_env(guarded).unwrapped.config.guard_descent == 0.02
+    with pytest.raises(ValueError, match="guard_descent=-1"):
+        TrainConfig(guard_descent=-1)
 
 
 def test_an_annealed_start_curriculum_reaches_the_training_envs(tmp_path, monkeypatch):
@@ -234,3 +245,14 @@ def test_the_shipped_curriculum_configs_load():
     assert place.env == "safegrasp/PandaPlace-v0" and place.max_ep_len == 150
     assert (place.reward, place.ppo) == (cfg.reward, cfg.ppo)
     assert (place.start_near, place.start_holding) == (0.3, 0.4)
+
+
+def test_per_dimension_log_std_survives_the_saved_config(tmp_path):
+    from safegrasp.train import check_same_run
+
+    cfg = TrainConfig(run_dir=str(tmp_path), ppo=PPOConfig(log_std_init_dims=(-1, -1, -1, 0)))
+    saved = json.loads(json.dumps(cfg.to_dict()))  # as config.json holds it
+    assert TrainConfig.from_dict(saved) == cfg
+    old = TrainConfig(run_dir=str(tmp_path)).to_dict()
+    del old["ppo"]["log_std_init_dims"]  # a run saved before the field
+    check_same_run(TrainConfig(run_dir=str(tmp_path)), old, tmp_path)

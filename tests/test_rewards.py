@@ -91,6 +91,11 @@ def test_each_phase_is_paid_its_own_terms():
     mem = ContactMemory()
     grasp = phase_reward_terms("grasp", cfg, mem, StepSignals(0.01, 0.08, 2, True, pushed=0.05))
     assert grasp["push"] == pytest.approx(-0.025) and grasp["contact"] == 2.0 + 3.0
+    # at the grasp point with the fingers open: free, unless phase_task makes waiting cost
+    at_grasp = StepSignals(0.0, 0.08, 0, False)
+    assert sum(phase_reward_terms("grasp", cfg, ContactMemory(), at_grasp).values()) == 0.0
+    waiting = phase_reward_terms("grasp", RewardConfig(phase_task=True), ContactMemory(), at_grasp)
+    assert sum(waiting.values()) == pytest.approx(-0.08) and "task" in waiting
     lift = phase_reward_terms("lift", cfg, mem, StepSignals(0.0, 0.03, 2, True, True, 0.05))
     assert lift == {"task": pytest.approx(-0.03), "contact": 0.0, "success": 5.0}
     for phase, names in PHASE_TERMS.items():

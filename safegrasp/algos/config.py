@@ -7,6 +7,7 @@ field and what is allowed.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 ALGOS = ("ppo", "cppo", "pid")
@@ -22,6 +23,9 @@ class PPOConfig:
     """Hidden layers of the actor and of each critic (tanh)."""
     log_std_init: float = -0.5
     """Initial state-independent log standard deviation of the Gaussian policy."""
+    log_std_init_dims: tuple[float, ...] = ()
+    """Initial log standard deviation per action dimension, in place of ``log_std_init``
+    (e.g. more exploration on one dimension only); empty: ``log_std_init`` on every one."""
     pi_lr: float = 3e-4
     """Adam learning rate of the policy."""
     vf_lr: float = 1e-3
@@ -93,7 +97,14 @@ class PPOConfig:
                 raise ValueError(f"{name}={getattr(self, name)!r} must be an integer >= 1")
         if not self.hidden_sizes or min(self.hidden_sizes) < 1:
             raise ValueError(f"hidden_sizes={self.hidden_sizes!r} must be positive layer widths")
+        if not all(math.isfinite(v) for v in self.log_std_init_dims):
+            raise ValueError(f"log_std_init_dims={self.log_std_init_dims!r} must be finite")
         if self.cost_surrogate not in COST_SURROGATES:
             raise ValueError(
                 f"cost_surrogate={self.cost_surrogate!r}; allowed: {list(COST_SURROGATES)}"
             )
+
+    @property
+    def initial_log_std(self) -> float | tuple[float, ...]:
+        """What the actor's log std starts at: ``log_std_init_dims`` if given, else ``log_std_init``."""
+        return self.log_std_init_dims or self.log_std_init

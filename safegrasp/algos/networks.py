@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import torch
 from torch import nn
 from torch.distributions import Normal
@@ -17,13 +19,31 @@ def mlp(sizes: list[int], activation=nn.Tanh) -> nn.Sequential:
     return nn.Sequential(*layers)
 
 
+LogStd = float | Sequence[float]
+"""An initial log std: one value for every action dimension, or one per dimension."""
+
+
+def initial_log_std(act_dim: int, init: LogStd, count: int = 0) -> torch.Tensor:
+    """The starting log std: ``init`` on every dimension, or one value per dimension;
+    with ``count`` one row per expert."""
+    if isinstance(init, (int, float)):
+        values = torch.full((act_dim,), float(init))
+    else:
+        values = torch.as_tensor([float(v) for v in init])
+        if values.shape != (act_dim,):
+            raise ValueError(
+                f"log_std_init_dims={list(init)!r} has {values.numel()} values; the action has {act_dim}"
+            )
+    return values.repeat(count, 1) if count else values
+
+
 class GaussianActor(nn.Module):
     """A diagonal Gaussian policy with a state-independent log standard deviation."""
 
-    def __init__(self, obs_dim: int, act_dim: int, hidden: tuple[int, ...], log_std_init: float):
+    def __init__(self, obs_dim: int, act_dim: int, hidden: tuple[int, ...], log_std_init: LogStd):
         super().__init__()
         self.mu = mlp([obs_dim, *hidden, act_dim])
-        self.log_std = nn.Parameter(torch.full((act_dim,), float(log_std_init)))
+        self.log_std = nn.Parameter(initial_log_std(act_dim, log_std_init))
 
     def distribution(self, obs: torch.Tensor) -> Normal:
         """The action distribution at ``obs`` (batch, obs_dim)."""
@@ -70,13 +90,13 @@ class ExpertGaussianActor(GaussianActor):
         obs_dim: int,
         act_dim: int,
         hidden: tuple[int, ...],
-        log_std_init: float,
+        log_std_init: LogStd,
         count: int,
         column: int,
     ):
         nn.Module.__init__(self)
         self.mu = Experts([mlp([obs_dim, *hidden, act_dim]) for _ in range(count)], column)
-        self.log_std = nn.Parameter(torch.full((count, act_dim), float(log_std_init)))
+        self.log_std = nn.Parameter(initial_log_std(act_dim, log_std_init, count))
 
     def distribution(self, obs: torch.Tensor) -> Normal:
         idx = expert_index(obs, self.mu.column, self.log_std.shape[0])
@@ -87,7 +107,7 @@ def make_actor(
     obs_dim: int,
     act_dim: int,
     hidden: tuple[int, ...],
-    log_std_init: float,
+    log_std_init: LogStd,
     experts: int = 1,
     expert_column: int = -1,
 ) -> nn.Module:
@@ -115,7 +135,7 @@ class ActorCritic(nn.Module):
         obs_dim: int,
         act_dim: int,
         hidden: tuple[int, ...],
-        log_std_init: float,
+        log_std_init: LogStd,
         experts: int = 1,
         expert_column: int = -1,
     ):

@@ -89,7 +89,7 @@ class PPOLagrangian:
             obs_dim,
             act_dim,
             self.cfg.hidden_sizes,
-            self.cfg.log_std_init,
+            self.cfg.initial_log_std,
             experts,
             expert_column,
         )

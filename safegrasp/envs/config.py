@@ -127,6 +127,13 @@ class RewardConfig:
     policies came down beside the object and shoved it away, where the moving grasp
     point kept the distance term from ever saying so)."""
 
+    phase_task: bool = False
+    """Hierarchical training: the approach and grasp phases also pay the ``task``
+    distance, so that waiting costs in every phase. Without it their terms are all 0
+    at the grasp point, and some learned grasp networks waited there with the
+    fingers open for the rest of the episode (Place); with it, 3 Place seeds were
+    no better (README, Results)."""
+
     def __post_init__(self) -> None:
         if min(self.distance_weight, self.distance_cap, self.low_approach, self.low_place) < 0:
             raise ValueError(
@@ -174,17 +181,26 @@ class EnvConfig:
     layout: Layout | None = None
     """Scene layout; None takes the task's default."""
     start_near: float = 0.0
-    """Probability that a reset puts the open gripper just above the object (within
-    ``NEAR_START`` of the grasp point, see :mod:`safegrasp.envs.core`) instead of at
-    ``layout.ee_start``: a start-state curriculum for training, so the last
+    """Probability that a reset puts the open gripper just above the object instead
+    of at ``layout.ee_start``: a start-state curriculum for training, so the last
     centimetres of the approach and the grasp get data before the learner finds
-    its way over the obstacle. 0 (the paper's single start) for evaluation."""
+    its way over the obstacle. 0 (the paper's single start) for evaluation. The
+    start curricula (this and the next two) are one draw and sum to at most 1; see
+    :mod:`safegrasp.envs.starts`."""
     start_holding: float = 0.0
-    """Probability that a reset starts with the object already held: the open gripper
-    put at the grasp point, closed until the grip validates and lifted ``HOLD_LIFT``,
-    by the env's own steps (the episode's counters and cost then start from zero; the
-    one-off contact bonuses count as paid). A curriculum for the carry and release
-    of Place; ``start_near + start_holding <= 1``; 0 for evaluation."""
+    """Probability that a reset starts with the object already held: picked up where it
+    stands by the env's own steps and lifted ``HOLD_LIFT`` (the episode's counters and
+    cost then start from zero; the one-off contact bonuses count as paid). A
+    curriculum for the carry and release of Place; 0 for evaluation."""
+    start_shelf: float = 0.0
+    """Place only: probability that a reset starts with the object held just above the
+    cabinet's shelf, near the goal (the release curriculum); 0 for evaluation."""
+    guard_descent: float = 0.0
+    """If > 0: while the object is not held and the fingers are not closing, the
+    end-effector target stays above the object's top (fingertips clear) unless it
+    is within this horizontal distance (m) of the grasp point, so the fingers come
+    down around the object, not onto or beside it
+    (:func:`safegrasp.grasp.targeting.guard_descent`). 0: off, the paper's."""
     phase_rewards: bool = False
     """Reward only the terms of the phase that acted (hierarchical training; see
     :data:`safegrasp.envs.rewards.PHASE_TERMS`); False: the paper's flat sum."""
@@ -219,13 +235,18 @@ class EnvConfig:
             raise ValueError(
                 f"lift_height={self.lift_height!r} must be in (0, {self.workspace_high[2]})"
             )
-        for name in ("start_near", "start_holding"):
-            if not (0.0 <= getattr(self, name) <= 1.0):
-                raise ValueError(f"{name}={getattr(self, name)!r} must be a probability in [0, 1]")
-        if self.start_near + self.start_holding > 1.0:
+        starts = {n: getattr(self, n) for n in ("start_near", "start_holding", "start_shelf")}
+        for name, p in starts.items():
+            if not (0.0 <= p <= 1.0):
+                raise ValueError(f"{name}={p!r} must be a probability in [0, 1]")
+        if sum(starts.values()) > 1.0:
+            given = " + ".join(f"{n}={p!r}" for n, p in starts.items())
+            raise ValueError(f"{given} must be <= 1 (they are probabilities of one draw)")
+        if not (0.0 <= self.guard_descent <= 0.1):
+            raise ValueError(f"guard_descent={self.guard_descent!r} must be in [0, 0.1] m")
+        if self.start_shelf and self.task != "place":
             raise ValueError(
-                f"start_near={self.start_near!r} + start_holding={self.start_holding!r} "
-                "must be <= 1 (they are probabilities of one draw)"
+                f"start_shelf={self.start_shelf!r} needs the place task (got {self.task!r})"
             )
         if self.layout is None:
             object.__setattr__(

@@ -30,6 +30,7 @@ from safegrasp.envs.rewards import (
     phase_reward_terms,
     reward_terms,
 )
+from safegrasp.envs.starts import HOLD_LIFT, ee_start, pick_up, shelf_spot, start_kind
 from safegrasp.grasp import (
     AdaptiveGripper,
     GripValidator,
@@ -37,6 +38,7 @@ from safegrasp.grasp import (
     extract_geometry,
     grasp_point,
     grasp_yaw,
+    guard_descent,
     wrap_half_turn,
 )
 from safegrasp.sim import World, get_spec
@@ -52,13 +54,6 @@ FAULT_POSITION = 3.0
 """A body farther than this from the origin (m) means the simulation blew up."""
 REST_SPEED = 0.05
 """A placed object is at rest below this speed, m/s."""
-NEAR_START = ((-0.03, 0.03), (-0.03, 0.03), (0.04, 0.12))
-"""Ranges (m) of a near start's offset from the grasp point (x, y, height above it)
-when ``EnvConfig.start_near`` picks one: open fingers clear of the object's top."""
-HOLD_LIFT = 0.03
-"""How far (m) a held start (``EnvConfig.start_holding``) lifts the object off the table."""
-HOLD_STEPS = 12
-"""Steps a held start may close for before it lifts anyway."""
 
 
 class SafeGraspEnv(gym.Env):
@@ -93,8 +88,11 @@ class SafeGraspEnv(gym.Env):
     # ------------------------------------------------------------------ scene
     PROPS = ("table", "object", "obstacle", "cabinet")
 
-    def _build_props(self, obj_xy: np.ndarray, obj_yaw: float, obstacle_xy: np.ndarray) -> None:
-        """Create the table, object, obstacle (and cabinet) afresh.
+    def _build_props(
+        self, obj_xy: np.ndarray, obj_yaw: float, obstacle_xy: np.ndarray, obj_base: float = 0.0
+    ) -> None:
+        """Create the table, object (standing at height ``obj_base``), obstacle (and
+        cabinet) afresh.
 
         Recreating these primitive bodies (about 1 ms) at every reset drops
         their cached contact manifolds, so an episode does not depend on the
@@ -106,7 +104,7 @@ class SafeGraspEnv(gym.Env):
             if name in self.world.bodies:
                 self.world.remove(name)
         build_table(self.world)
-        build_object(self.world, self.spec_obj, obj_xy, obj_yaw)
+        build_object(self.world, self.spec_obj, obj_xy, obj_yaw, base=obj_base)
         build_obstacle(self.world, obstacle_xy, lay.obstacle_size)
         if cfg.task == "place":
             build_cabinet(
@@ -126,17 +124,15 @@ class SafeGraspEnv(gym.Env):
             lay.obstacle_range
         )
         self.obstacle_center = np.array([obs_xy[0], obs_xy[1], lay.obstacle_size[2] / 2])
-        self._build_props(obj_xy, obj_yaw, obs_xy)
+        kind, base, lift = start_kind(self.config, rng), 0.0, HOLD_LIFT
+        if kind == "shelf":
+            obj_xy, lift = shelf_spot(self.config, rng)
+            base = lay.shelf_height
+        self._build_props(obj_xy, obj_yaw, obs_xy, base)
         self.geom = self._geometry()
         self.object_start = self.geom.center[:2].copy()
-        start = self._start_kind(rng)
-        ee_start = np.array(lay.ee_start)
-        if start == "near":
-            low, high = np.array(NEAR_START).T
-            ee_start = self._grasp_target() + rng.uniform(low, high)
-        elif start == "holding":
-            ee_start = self._grasp_target()
-        self.panda.reset(ee_start, yaw=self._target_yaw(holding=False, current=0.0))
+        start = ee_start(kind, self.config, self._grasp_target(), rng)
+        self.panda.reset(start, yaw=self._target_yaw(holding=False, current=0.0))
         self.gripper.reset()
         self.validator.reset()
         self.memory = ContactMemory()
@@ -147,45 +143,13 @@ class SafeGraspEnv(gym.Env):
         self.cost_total = 0.0
         self.goal = self._goal()
         self._last_obs = self._observe()
-        if start == "holding":
-            self._pick_up()
+        if kind in ("holding", "shelf"):
+            pick_up(self, lift)
         return self._last_obs.copy(), self._info(cost=0.0, success=False, terms={})
 
     def set_start_near(self, probability: float) -> None:
         """Change ``start_near`` from the next reset on (the training curriculum's schedule)."""
         self.config = replace(self.config, start_near=float(probability))
-
-    def _start_kind(self, rng: np.random.Generator) -> str:
-        """How the episode starts: "layout" (``layout.ee_start``), "near" (the open
-        gripper just above the grasp point, probability ``start_near``) or "holding"
-        (probability ``start_holding``). One draw, and none when both are 0, so the
-        paper's resets are unchanged."""
-        near, hold = self.config.start_near, self.config.start_holding
-        if near + hold <= 0:
-            return "layout"
-        u = rng.uniform()
-        return "holding" if u < hold else "near" if u < hold + near else "layout"
-
-    def _pick_up(self) -> None:
-        """A held start: from the grasp point, close until the grip validates (at most
-        ``HOLD_STEPS``), lift ``HOLD_LIFT``, hold until the grip validates again (the
-        lift's jerk can flag a slip), then zero the episode's counters (steps, cost, retries)."""
-
-        def hold() -> None:
-            for _ in range(HOLD_STEPS):
-                if self.grasped:
-                    return
-                self.step(np.array([0.0, 0.0, 0.0, 1.0]))
-
-        hold()
-        top = self.panda.ee_position()[2] + HOLD_LIFT
-        for _ in range(3):  # from rest one step covers about half its command
-            step = min(1.0, (top - self.panda.ee_position()[2]) / self.config.action_scale)
-            if step <= 0.1:
-                break
-            self.step(np.array([0.0, 0.0, step, 1.0]))
-        hold()
-        self.steps, self.cost_total, self.coordinator.retries = 0, 0.0, 0
 
     def _geometry(self) -> ObjectGeometry:
         if self.config.uses("geometry"):
@@ -218,7 +182,10 @@ class SafeGraspEnv(gym.Env):
         cfg = self.config
         held = self._fingers_touching() == 2
         ee = self.panda.ee_position()
-        target = np.clip(ee + a[:3] * cfg.action_scale, self._ws_low, self._ws_high)
+        target = ee + a[:3] * cfg.action_scale
+        if cfg.guard_descent and not held and not self.gripper.closing:
+            target = guard_descent(target, self.geom, self._grasp_target(), cfg.guard_descent)
+        target = np.clip(target, self._ws_low, self._ws_high)
         self.panda.move_to(target, yaw=self._target_yaw(held, self.panda.yaw))
         close, force = bool(a[3] > 0), cfg.panda.finger_force
         if cfg.uses("adaptive"):

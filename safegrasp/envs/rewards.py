@@ -118,7 +118,8 @@ PHASE_TERMS: dict[str, tuple[str, ...]] = {
 its own reward), named as in :func:`reward_terms` and weighted by the
 :class:`RewardConfig` fields. A contact during the approach (pushing the
 object) earns nothing; the release phase is not charged for the grip it has
-to give up."""
+to give up. With ``RewardConfig.phase_task`` the approach and grasp phases also
+pay ``task``, the task's remaining distance."""
 
 
 def phase_reward_terms(
@@ -130,4 +131,7 @@ def phase_reward_terms(
     if phase not in PHASE_TERMS:
         raise ValueError(f"unknown phase {phase!r}; choose one of {list(PHASE_TERMS)}")
     terms = reward_terms(cfg, memory, s)
-    return {name: terms[name] for name in PHASE_TERMS[phase]}
+    names = PHASE_TERMS[phase]
+    if cfg.phase_task and "task" not in names:
+        names = (*names, "task")
+    return {name: terms[name] for name in names}

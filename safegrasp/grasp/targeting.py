@@ -28,3 +28,20 @@ def grasp_point(geom: ObjectGeometry) -> np.ndarray:
 def grasp_offset(geom: ObjectGeometry, ee_position: np.ndarray) -> np.ndarray:
     """Vector (m) from the end-effector point to the grasp point."""
     return grasp_point(geom) - np.asarray(ee_position)
+
+
+def guard_descent(
+    target: np.ndarray, geom: ObjectGeometry, grasp: np.ndarray, tolerance: float
+) -> np.ndarray:
+    """The end-effector ``target`` (m) kept above the object's top, fingertips clear,
+    unless it is within ``tolerance`` (m, horizontally) of the ``grasp`` point.
+
+    The open fingers then come down around the object and never onto it or beside
+    it, where the learned policies otherwise landed and shoved it away (an option
+    of the env, ``EnvConfig.guard_descent``; the paper has no such guard).
+    """
+    target = np.array(target, dtype=float)
+    floor = geom.center[2] + geom.extents[2] / 2 + TIP_CLEARANCE
+    if np.hypot(*(target[:2] - np.asarray(grasp)[:2])) > tolerance and target[2] < floor:
+        target[2] = floor
+    return target

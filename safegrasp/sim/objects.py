@@ -105,14 +105,20 @@ def get_spec(name: str) -> ObjectSpec:
 
 
 def build_object(
-    world: World, spec: ObjectSpec, position: np.ndarray, yaw: float, name: str = "object"
+    world: World,
+    spec: ObjectSpec,
+    position: np.ndarray,
+    yaw: float,
+    name: str = "object",
+    base: float = 0.0,
 ) -> int:
-    """Create ``spec`` in ``world`` standing on the table at ``position`` (x, y; z ignored).
+    """Create ``spec`` in ``world`` standing at ``position`` (x, y; z ignored).
 
-    The body rests with its base on ``z = 0``, turned ``yaw`` rad about z.
+    The body rests with its base on ``z = base`` (0: the table's top), turned ``yaw``
+    rad about z.
     """
     c = world.client
-    pos = (float(position[0]), float(position[1]), spec.height / 2 + 1e-4)
+    pos = (float(position[0]), float(position[1]), base + spec.height / 2 + 1e-4)
     orn = c.getQuaternionFromEuler((0.0, 0.0, float(yaw)))
     if spec.shape == "box":
         half = [s / 2 for s in spec.size]

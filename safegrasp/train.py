@@ -24,7 +24,7 @@ from gymnasium.vector import AutoresetMode
 import safegrasp
 from safegrasp.algos import ALGOS, PPOConfig, PPOLagrangian, RolloutBuffer, RunningNormalizer
 from safegrasp.checkpoint import CheckpointError, load_checkpoint, save_checkpoint, write_json
-from safegrasp.envs.config import RewardConfig
+from safegrasp.envs.config import START_OPTIONS, RewardConfig
 from safegrasp.grasp import PROCESSES
 from safegrasp.logger import EpochLogger
 from safegrasp.rollout import collect_epoch
@@ -132,11 +132,7 @@ class TrainConfig:
 
     def starts(self) -> dict[str, float]:
         """The training envs' start curricula (``EnvConfig.start_*``) at the first epoch."""
-        return {
-            "start_near": self.start_near,
-            "start_holding": self.start_holding,
-            "start_shelf": self.start_shelf,
-        }
+        return {name: getattr(self, name) for name in START_OPTIONS}
 
     def start_near_at(self, epoch: int) -> float:
         """The training envs' ``start_near`` in ``epoch`` (0-based)."""

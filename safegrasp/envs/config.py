@@ -19,6 +19,8 @@ from safegrasp.sim.world import PhysicsConfig
 
 TASKS = ("reach", "lift", "place")
 OBS_MODES = ("paper", "full")
+START_OPTIONS = ("start_near", "start_holding", "start_shelf")
+"""The start-state curricula (:mod:`safegrasp.envs.starts`): probabilities of one draw."""
 
 Vec2 = tuple[float, float]
 Vec3 = tuple[float, float, float]
@@ -235,7 +237,7 @@ class EnvConfig:
             raise ValueError(
                 f"lift_height={self.lift_height!r} must be in (0, {self.workspace_high[2]})"
             )
-        starts = {n: getattr(self, n) for n in ("start_near", "start_holding", "start_shelf")}
+        starts = {n: getattr(self, n) for n in START_OPTIONS}
         for name, p in starts.items():
             if not (0.0 <= p <= 1.0):
                 raise ValueError(f"{name}={p!r} must be a probability in [0, 1]")

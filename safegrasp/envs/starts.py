@@ -42,11 +42,10 @@ SHELF_START = (0.05, 0.05)
 """Half-widths (m, x and y) of a shelf start's spot around the place goal."""
 SHELF_LIFT = (0.03, 0.08)
 """Range (m) of how far a shelf start holds the object above the shelf."""
-KINDS = ("layout", "near", "holding", "shelf")
 
 
 def start_kind(config: EnvConfig, rng: np.random.Generator) -> str:
-    """The kind of start (one of ``KINDS``) for the next episode; see the module doc."""
+    """The kind of start ("holding", "near", "shelf" or "layout") for the next episode."""
     hold, near, shelf = config.start_holding, config.start_near, config.start_shelf
     if hold + near + shelf <= 0:
         return "layout"

@@ -14,7 +14,7 @@ when only its speed is wanted).
 
     python benchmarks/learning.py [--seeds 3] [--steps 200000] [--out runs/compare]
         [--config FILE]   (a TrainConfig file, as for ``safegrasp train --config``)
-        [--episodes 40]
+        [--episodes 40] [--algos ppo cppo pid]
 """
 
 from __future__ import annotations
@@ -28,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from safegrasp.checkpoint import write_json
 from safegrasp.logger import read_csv
 from safegrasp.report.compare import ensure_run
 from safegrasp.train import TrainConfig, make_env, train
@@ -93,6 +94,13 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=3)
     parser.add_argument("--steps", type=int, default=200_000)
     parser.add_argument("--out", default="runs/compare")
+    parser.add_argument(
+        "--algos",
+        nargs="+",
+        choices=("ppo", "cppo", "pid"),
+        default=["ppo", "cppo"],
+        help="our learners to train (or reuse) and tabulate",
+    )
     parser.add_argument("--no-sb3", action="store_true")
     parser.add_argument("--episodes", type=int, default=40, help="evaluation episodes per run")
     parser.add_argument("--config", default="", help="base TrainConfig file (default: paper's)")
@@ -106,11 +114,11 @@ def main() -> None:
     out = Path(args.out)
     base = TrainConfig.from_file(args.config) if args.config else TrainConfig()
     table = {}
-    for algo in ("ppo", "cppo"):
+    for algo in args.algos:
         table[algo] = [
             ours(base, algo, s, args.steps, out, args.episodes) for s in range(args.seeds)
         ]
-    print(f"PandaLift-v0, cube, {args.steps} steps, seeds 0..{args.seeds - 1}, 2 envs\n")
+    print(f"{base.env}, cube, {args.steps} steps, seeds 0..{args.seeds - 1}, 2 envs\n")
     print(
         "| algorithm | final success (last 10 epochs) | AverageEpCost (last 10) | CostRate | "
         "wall time (s) | steps/s (rollout) | eval success | eval mean cost |"
@@ -151,7 +159,7 @@ def main() -> None:
                 f"ratio ours / SB3 = {mine / s['sps']:.2f}"
             )
             result["sb3"] = {**s, "ours_sps": mine}
-    (out / "learning_bench.json").write_text(json.dumps(result, indent=2))
+    write_json(out / "learning_bench.json", result)
 
 
 if __name__ == "__main__":

@@ -74,9 +74,22 @@ def _check_run(run_dir: Path, epochs=12):
     assert (run_dir / "final.pt").is_file()
 
 
+def _sigint_as_at_a_terminal() -> None:
+    # A background job of a non-interactive shell (``cmd &``, as a CI script may run
+    # the suite) inherits SIGINT ignored, and Python then never raises
+    # KeyboardInterrupt; the child gets the terminal's default back.
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_ctrl_c_checkpoints_and_says_how_to_resume(tmp_path):
     run = tmp_path / "run"
-    proc = subprocess.Popen(_cli(run), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    proc = subprocess.Popen(
+        _cli(run),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        preexec_fn=_sigint_as_at_a_terminal,
+    )
     _wait_for(run / "checkpoint.pt")
     proc.send_signal(signal.SIGINT)
     out, _ = proc.communicate(timeout=180)

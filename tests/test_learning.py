@@ -1,6 +1,7 @@
 """The runner end to end: a learning test that can fail, determinism, resume."""
 
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -245,6 +246,8 @@ def test_the_shipped_curriculum_configs_load():
     assert place.env == "safegrasp/PandaPlace-v0" and place.max_ep_len == 150
     assert (place.reward, place.ppo) == (cfg.reward, cfg.ppo)
     assert (place.start_near, place.start_holding) == (0.3, 0.4)
+    hold = TrainConfig.from_file(configs / "lift_hold.toml")
+    assert replace(hold, start_near=0.5, start_holding=0.0) == cfg  # only the starts differ
 
 
 def test_per_dimension_log_std_survives_the_saved_config(tmp_path):

@@ -84,7 +84,8 @@ class TrainConfig:
     layout's start. 0: the paper's single start."""
     start_holding: float = 0.0
     """Training envs only: probability of starting with the object already held
-    (``EnvConfig.start_holding``; the carry and release of Place get data)."""
+    (``EnvConfig.start_holding``; the lift of Lift, the carry and release of Place
+    get data)."""
     start_shelf: float = 0.0
     """Training envs only, Place: probability of starting with the object held just
     above the cabinet's shelf (``EnvConfig.start_shelf``; the release gets data)."""

@@ -193,7 +193,8 @@ class EnvConfig:
     """Probability that a reset starts with the object already held: picked up where it
     stands by the env's own steps and lifted ``HOLD_LIFT`` (the episode's counters and
     cost then start from zero; the one-off contact bonuses count as paid). A
-    curriculum for the carry and release of Place; 0 for evaluation."""
+    curriculum for the lift of Lift (``configs/lift_hold.toml``) and the carry and
+    release of Place; 0 for evaluation."""
     start_shelf: float = 0.0
     """Place only: probability that a reset starts with the object held just above the
     cabinet's shelf, near the goal (the release curriculum); 0 for evaluation."""

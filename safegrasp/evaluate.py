@@ -82,12 +82,13 @@ def run_episodes(
         for i in range(episodes):
             obs, _ = env.reset(seed=seed + i)
             ret = cost = 0.0
-            steps, done, info = 0, False, {}
+            steps, periods, done, info = 0, 0, False, {}
             while not done:
                 obs, reward, terminated, truncated, info = env.step(policy_action(actor, obs, gen))
                 ret += float(reward)
                 cost += float(info.get("cost", 0.0))
                 steps += 1
+                periods += int(info.get("control_periods", 1))  # a retry's back-off: more
                 done = terminated or truncated
             records.append(
                 {
@@ -96,7 +97,7 @@ def run_episodes(
                     "seed": seed + i,
                     "success": bool(info.get("is_success", False)),
                     "steps": steps,
-                    "sim_seconds": steps * period,
+                    "sim_seconds": periods * period,
                     "cost": cost,
                     "return": ret,
                     "retries": int(info.get("retries", 0)),

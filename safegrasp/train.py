@@ -78,6 +78,9 @@ class TrainConfig:
     guard_descent: float = 0.0
     """The env's guarded descent (``EnvConfig.guard_descent``, m; in training and
     evaluation alike, as it is part of the env): 0, the paper's, is off."""
+    retry_stall: int = 0
+    """The env's retry of a stalled approach (``EnvConfig.retry_stall``, steps; in
+    training and evaluation alike): 0, the paper's, is off."""
     start_near: float = 0.0
     """Training envs only: probability of starting an episode with the gripper just
     above the object (``EnvConfig.start_near``); evaluation always starts at the
@@ -92,6 +95,11 @@ class TrainConfig:
     start_near_end: float | None = None
     """If set, ``start_near`` changes linearly over the epochs from ``start_near`` (first
     epoch) to this (last epoch): a curriculum that ends at the evaluation's start."""
+    init_from: str = ""
+    """Skill reuse, hierarchical policies: a run directory (another hierarchical run,
+    e.g. of Lift) whose networks of the phases both tasks have (approach, grasp, ...)
+    and observation normaliser start this run's; those phases then train on as the
+    others do. Empty: every network starts fresh."""
 
     def __post_init__(self) -> None:
         if self.algo not in ALGOS:
@@ -116,6 +124,11 @@ class TrainConfig:
                 f"policy='hierarchical' needs a safegrasp env with obs_mode='full' (the phase "
                 f"is in the full observation); got env={self.env!r}, obs_mode={self.obs_mode!r}"
             )
+        if self.init_from and self.policy != "hierarchical":
+            raise ValueError(
+                f"init_from={self.init_from!r} reuses phase networks: it needs "
+                f"policy='hierarchical', got {self.policy!r}"
+            )
         if self.env.startswith("safegrasp/"):
             from safegrasp.envs import EnvConfig, task_of
 
@@ -125,6 +138,7 @@ class TrainConfig:
                 obs_mode=self.obs_mode,
                 grasp_mechanics=tuple(self.grasp_mechanics),
                 guard_descent=self.guard_descent,
+                retry_stall=self.retry_stall,
                 **self.starts(),
             )
             if self.start_near_end is not None:
@@ -224,6 +238,7 @@ def make_env(
             phase_rewards=cfg.policy == "hierarchical",
             reward=cfg.reward,
             guard_descent=cfg.guard_descent,
+            retry_stall=cfg.retry_stall,
             **(cfg.starts() if training else {}),
         )
         kwargs.update(overrides)
@@ -276,6 +291,8 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
     learner = PPOLagrangian(obs_dim, act_dim, cfg.algo, cfg.ppo, *cfg.experts)
     norm = cfg.normalizer(obs_dim)
     totals = {"steps": 0, "cost": 0.0, "faults": 0}
+    if state is None and cfg.init_from:
+        reuse_phases(cfg, learner, norm, obs_dim, act_dim)
     if state is not None:
         learner.load_state_dict(state["learner"])
         if norm is not None:
@@ -351,6 +368,42 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
         logger.close()
         envs.close()
     return run_dir
+
+
+def reuse_phases(
+    cfg: TrainConfig,
+    learner: PPOLagrangian,
+    norm: RunningNormalizer | None,
+    obs_dim: int,
+    act_dim: int,
+) -> list[str]:
+    """Start ``learner``'s phase networks, and ``norm``, from run ``cfg.init_from``
+    (:attr:`TrainConfig.init_from`); returns the names of the phases copied."""
+    from safegrasp.envs import task_of
+    from safegrasp.envs.phases import PHASES, TASK_PHASES
+
+    source = Path(cfg.init_from)
+    state = load_checkpoint(source / CHECKPOINT)
+    theirs = TrainConfig.from_dict(state["config"])
+    if theirs.policy != "hierarchical":
+        raise ValueError(
+            f"init_from={str(source)!r} is a {theirs.policy} run; it must be hierarchical"
+        )
+    if (int(state["obs_dim"]), int(state["act_dim"])) != (obs_dim, act_dim):
+        raise ValueError(
+            f"init_from={str(source)!r} has observation/action sizes "
+            f"{state['obs_dim']}/{state['act_dim']}, this run {obs_dim}/{act_dim}"
+        )
+    if theirs.normalize_obs != cfg.normalize_obs:
+        raise ValueError(
+            f"init_from={str(source)!r} has normalize_obs={theirs.normalize_obs}, this run "
+            f"{cfg.normalize_obs}: the networks would see differently scaled inputs"
+        )
+    shared = [p for p in TASK_PHASES[task_of(theirs.env)] if p in TASK_PHASES[task_of(cfg.env)]]
+    learner.ac.load_experts(state["learner"]["ac"], [PHASES.index(p) for p in shared])
+    if norm is not None:
+        norm.load_state_dict(state["obs_norm"])
+    return shared
 
 
 def save_policy(

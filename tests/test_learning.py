@@ -153,6 +153,51 @@ def test_a_hierarchical_run_saves_loads_and_resumes_like_a_flat_one(tmp_path):
     assert len(run_episodes(policy, cfg, "cube", episodes=1, seed=0)) == 1
 
 
+def test_a_place_run_reuses_the_phase_networks_of_a_lift_run(tmp_path):
+    import torch
+
+    from safegrasp.algos import PPOLagrangian
+    from safegrasp.checkpoint import load_checkpoint
+    from safegrasp.train import reuse_phases
+
+    train(_lift_config(tmp_path / "lift", 1), progress=False)
+    lift = load_checkpoint(tmp_path / "lift" / "checkpoint.pt")
+    place = replace(
+        _lift_config(tmp_path / "place", 1),
+        env="safegrasp/PandaPlace-v0",
+        init_from=str(tmp_path / "lift"),
+    )
+    learner = PPOLagrangian(lift["obs_dim"], lift["act_dim"], "cppo", place.ppo, *place.experts)
+    norm = place.normalizer(lift["obs_dim"])
+    fresh = {k: v.clone() for k, v in learner.ac.state_dict().items()}
+    assert reuse_phases(place, learner, norm, lift["obs_dim"], lift["act_dim"]) == [
+        "approach",
+        "grasp",
+        "lift",
+    ]
+    mine, theirs = learner.ac.state_dict(), lift["learner"]["ac"]
+    for k in (0, 1, 2):  # copied, actor and both critics
+        for key in (
+            f"pi.mu.members.{k}.0.weight",
+            f"v.members.{k}.2.bias",
+            f"vc.members.{k}.0.weight",
+        ):
+            assert torch.equal(mine[key], theirs[key])
+    for k in (3, 4):  # carry and release: Lift has none, they stay as they were
+        assert torch.equal(
+            mine[f"pi.mu.members.{k}.0.weight"], fresh[f"pi.mu.members.{k}.0.weight"]
+        )
+    assert torch.equal(mine["pi.log_std"][:3], theirs["pi.log_std"])
+    assert torch.equal(mine["pi.log_std"][3:], fresh["pi.log_std"][3:])
+    assert np.array_equal(norm.mean, lift["obs_norm"]["mean"])
+    train(place, progress=False)  # and the run starts from them
+    train(_lift_config(tmp_path / "flat", 1, policy="flat"), progress=False)
+    with pytest.raises(ValueError, match="flat run; it must be hierarchical"):
+        train(replace(place, run_dir=str(tmp_path / "p2"), init_from=str(tmp_path / "flat")))
+    with pytest.raises(ValueError, match="needs policy='hierarchical'"):
+        replace(place, policy="flat")
+
+
 def test_hierarchical_needs_the_full_observation():
     with pytest.raises(ValueError, match="obs_mode='full'"):
         TrainConfig(policy="hierarchical", obs_mode="paper")

@@ -63,3 +63,66 @@ def test_phase_rewards_follow_the_acting_phase_through_a_scripted_lift():
             break
     assert term and info["is_success"]
     assert seen == {"approach", "grasp", "lift"}
+
+
+def test_a_stall_counts_only_low_open_and_getting_no_closer():
+    c = Coordinator("lift", stall_steps=3)
+    for d in (0.05, 0.049, 0.05, 0.048):  # four steps within 5 mm: stalled at the fourth
+        stalled = c.stalled(d, low=True, grasped=False, closing=False)
+    assert stalled
+    c.retry()
+    assert c.retries == 1 and c.phase == 0
+    for d in (0.05, 0.04, 0.03, 0.02):  # getting closer
+        assert not c.stalled(d, low=True, grasped=False, closing=False)
+    for kw in ({"low": False}, {"grasped": True}, {"closing": True}):  # each one resets it
+        args = {"low": True, "grasped": False, "closing": False, **kw}
+        assert not any(c.stalled(0.05, **args) for _ in range(6))
+    assert not any(Coordinator("lift").stalled(0.05, True, False, False) for _ in range(20))
+
+
+def _sit_beside_the_cube(env, steps):
+    """Drive the open hand 6 cm beside the grasp point down to its height, then (after
+    60 steps, or once a retry has backed it off) hold still."""
+    u = env.unwrapped
+    infos = []
+    for i in range(60 + steps):
+        target = u._grasp_target() + np.array([0.0, 0.06, 0.1 if i < 30 else 0.0])
+        steer = i < 60 and not (infos and infos[-1]["retries"])
+        d = np.clip((target - u.panda.ee_position()) / 0.03, -1, 1) if steer else np.zeros(3)
+        _, _, _, _, info = env.step(np.array([*d, -1.0]))
+        info["low"] = bool(u.panda.ee_position()[2] < u._grasp_target()[2] + 0.05)
+        infos.append(info)
+    return infos
+
+
+def test_a_stalled_approach_backs_off_above_the_grasp_point_and_counts_a_retry():
+    from safegrasp.envs.core import RETRY_HEIGHT
+
+    env = gym.make("safegrasp/PandaLift-v0", obs_mode="full", retry_stall=5)
+    env.reset(seed=0)
+    infos = _sit_beside_the_cube(env, 20)
+    first = next(i for i, info in enumerate(infos) if info["retries"])
+    low = next(i for i, info in enumerate(infos) if info["low"])
+    assert first >= low + 5  # not before 5 steps low without getting closer
+    assert infos[first]["control_periods"] > 1 and infos[first]["phase"] == "approach"
+    u = env.unwrapped
+    ee = u.panda.ee_position()  # still (zero actions) where the back-off left it
+    assert np.linalg.norm(ee - (u._grasp_target() + [0, 0, RETRY_HEIGHT])) < 0.015
+    assert infos[-1]["retries"] == 1  # high above the grasp point: no new stall
+    off = gym.make("safegrasp/PandaLift-v0", obs_mode="full")
+    off.reset(seed=0)
+    infos = _sit_beside_the_cube(off, 20)
+    assert infos[-1]["retries"] == 0 and all(i["control_periods"] == 1 for i in infos)
+
+
+def test_retry_stall_must_be_a_step_count():
+    import pytest
+
+    from safegrasp.envs import EnvConfig
+    from safegrasp.train import TrainConfig
+
+    for bad in (-1, 101, 2.5):
+        with pytest.raises(ValueError, match=f"retry_stall={bad!r} must be an integer"):
+            EnvConfig(retry_stall=bad)
+        with pytest.raises(ValueError, match="retry_stall"):
+            TrainConfig(retry_stall=bad)

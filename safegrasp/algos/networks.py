@@ -150,6 +150,36 @@ class ActorCritic(nn.Module):
         self.v = critic()
         self.vc = critic()
 
+    def load_experts(self, state: dict[str, torch.Tensor], experts: Sequence[int]) -> None:
+        """Copy the actor, critic and cost critic of each of ``experts`` from ``state``
+        (another expert :class:`ActorCritic`'s ``state_dict``, same layer sizes); the
+        other experts keep their weights. Skill reuse: one task's trained phases start
+        another task's."""
+        own = self.state_dict()
+        if (
+            "pi.log_std" not in state
+            or state["pi.log_std"].dim() != 2
+            or own["pi.log_std"].dim() != 2
+        ):
+            raise ValueError("load_experts needs expert networks on both sides (experts > 1)")
+        have = state["pi.log_std"].shape[0]
+        bad = [k for k in experts if not 0 <= k < min(have, own["pi.log_std"].shape[0])]
+        if bad:
+            raise ValueError(
+                f"experts {bad} are not in both sets ({have} and {own['pi.log_std'].shape[0]})"
+            )
+        new = dict(own)
+        for k in experts:
+            new["pi.log_std"] = new["pi.log_std"].clone()
+            new["pi.log_std"][k] = state["pi.log_std"][k]
+            for prefix in ("pi.mu", "v", "vc"):
+                head = f"{prefix}.members.{k}."
+                for key in (key for key in own if key.startswith(head)):
+                    if key not in state or state[key].shape != own[key].shape:
+                        raise ValueError(f"{key}: the networks' layer sizes differ")
+                    new[key] = state[key]
+        self.load_state_dict(new)
+
     @torch.no_grad()
     def step(self, obs: torch.Tensor, deterministic: bool = False):
         """Action, its log-probability and both values at ``obs`` (batch, obs_dim)."""

@@ -204,6 +204,13 @@ class EnvConfig:
     is within this horizontal distance (m) of the grasp point, so the fingers come
     down around the object, not onto or beside it
     (:func:`safegrasp.grasp.targeting.guard_descent`). 0: off, the paper's."""
+    retry_stall: int = 0
+    """If > 0: an approach that has stalled for this many steps before any grip (the
+    open hand below the pre-grasp height, nothing held, no closer by 5 mm;
+    :meth:`safegrasp.envs.phases.Coordinator.stalled`) is given up within the step:
+    the end effector backs off, up and over to ``RETRY_HEIGHT`` above the grasp point
+    (position targeting's), and the coordinator counts a retry. The back-off's control
+    periods count in ``info["control_periods"]``. 0: off, the paper's."""
     phase_rewards: bool = False
     """Reward only the terms of the phase that acted (hierarchical training; see
     :data:`safegrasp.envs.rewards.PHASE_TERMS`); False: the paper's flat sum."""
@@ -245,6 +252,10 @@ class EnvConfig:
         if sum(starts.values()) > 1.0:
             given = " + ".join(f"{n}={p!r}" for n, p in starts.items())
             raise ValueError(f"{given} must be <= 1 (they are probabilities of one draw)")
+        if not (isinstance(self.retry_stall, int) and 0 <= self.retry_stall <= 100):
+            raise ValueError(
+                f"retry_stall={self.retry_stall!r} must be an integer in [0, 100] steps"
+            )
         if not (0.0 <= self.guard_descent <= 0.1):
             raise ValueError(f"guard_descent={self.guard_descent!r} must be in [0, 0.1] m")
         if self.start_shelf and self.task != "place":

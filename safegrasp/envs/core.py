@@ -54,6 +54,9 @@ FAULT_POSITION = 3.0
 """A body farther than this from the origin (m) means the simulation blew up."""
 REST_SPEED = 0.05
 """A placed object is at rest below this speed, m/s."""
+RETRY_HEIGHT = 0.08
+"""How far above the grasp point (m) a retry's back-off takes the end effector: the
+middle of the near starts' heights (:data:`safegrasp.envs.starts.NEAR_START`)."""
 
 
 class SafeGraspEnv(gym.Env):
@@ -79,7 +82,7 @@ class SafeGraspEnv(gym.Env):
         self.world = World(self.config.physics)
         self.gripper = AdaptiveGripper(self.config.grip)
         self.validator = GripValidator(self.config.validation)
-        self.coordinator = Coordinator(self.config.task)
+        self.coordinator = Coordinator(self.config.task, self.config.retry_stall)
         self.panda = Panda(self.world, self.config.panda)
         self._ws_low = np.asarray(self.config.workspace_low)
         self._ws_high = np.asarray(self.config.workspace_high)
@@ -215,10 +218,17 @@ class SafeGraspEnv(gym.Env):
 
         self.world.step(after_substep=check_cost)
         self.steps += 1
+        periods = 1
         fault = self._fault()
+        if not fault and cfg.retry_stall:
+            self.geom = self._geometry()
+            if self._stalled(close):
+                periods += self._back_off(check_cost)
+                self.coordinator.retry()
+                fault = self._fault()
         if fault:
             info = self._info(cost=0.0, success=False, terms={})
-            info.update(sim_fault=True, fault_reason=fault)
+            info.update(sim_fault=True, fault_reason=fault, control_periods=periods)
             return self._last_obs.copy(), 0.0, False, True, info
 
         cost = 1.0 if touched[0] else 0.0
@@ -249,7 +259,38 @@ class SafeGraspEnv(gym.Env):
             terms = reward_terms(cfg.reward, self.memory, signals)
         self._last_obs = self._observe()
         info = self._info(cost=cost, success=success, terms=terms)
+        info["control_periods"] = periods
         return self._last_obs.copy(), float(sum(terms.values())), success, False, info
+
+    def _stalled(self, closing: bool) -> bool:
+        """The coordinator's stall test (``EnvConfig.retry_stall``) on the current state."""
+        ee, grasp = self.panda.ee_position(), self._grasp_target()
+        approach = self._distances(ee)[0]
+        low = ee[2] < grasp[2] + self.config.reward.pregrasp_height
+        held = self._fingers_touching() == 2 or self.grasped
+        return self.coordinator.stalled(approach, bool(low), held, closing)
+
+    def _back_off(self, after_substep) -> int:
+        """A retry's back-off: the fingers open, the end effector goes straight up to
+        ``RETRY_HEIGHT`` above the grasp point and then over to above it, at the
+        policy's top speed; returns the control periods it took (the obstacle cost is
+        checked throughout by ``after_substep``)."""
+        cfg = self.config
+        self.panda.set_gripper(False, cfg.panda.finger_force)
+        above = self._grasp_target() + np.array([0.0, 0.0, RETRY_HEIGHT])
+        ee = self.panda.ee_position()
+        periods = 0
+        for waypoint in (np.array([ee[0], ee[1], above[2]]), above):
+            waypoint = np.clip(waypoint, self._ws_low, self._ws_high)
+            for _ in range(3 + int(np.linalg.norm(waypoint - ee) / cfg.action_scale)):
+                ee = self.panda.ee_position()
+                if np.linalg.norm(waypoint - ee) < 0.005:
+                    break
+                step = np.clip(waypoint - ee, -cfg.action_scale, cfg.action_scale)
+                self.panda.move_to(ee + step, yaw=self.panda.yaw)
+                self.world.step(after_substep=after_substep)
+                periods += 1
+        return periods
 
     def _fingers_touching(self) -> int:
         """How many fingers (0, 1, 2) touched the object at the last step."""

@@ -4,11 +4,16 @@ It selects the active phase from the Grasp Mechanics predicates and moves
 back when a grasp fails: once a validated grip is lost before the task is
 done (the object dropped, or the grip no longer passes validation), the
 phase returns to ``approach`` and the attempt counts as a retry, rather than
-carrying on with the sequence. Letting go in the ``release`` phase above the
+carrying on with the sequence. With ``stall_steps`` it also gives up an attempt that
+has stalled before any grip (:meth:`Coordinator.stalled`: the open hand low beside
+the object, getting no closer), and the env backs off for another try; that counts
+as a retry too. Letting go in the ``release`` phase above the
 place goal is the release itself: the phase stays until the task is done.
 """
 
 from __future__ import annotations
+
+from collections import deque
 
 PHASES = ("approach", "grasp", "lift", "carry", "release")
 """Phase names; the observation holds the index."""
@@ -20,17 +25,48 @@ TASK_PHASES: dict[str, tuple[str, ...]] = {
 """The phases each task can be in (a hierarchical policy has one network per phase)."""
 
 
-class Coordinator:
-    """Phase selection and retry counting for one episode; ``reset()`` between episodes."""
+STALL_PROGRESS = 0.005
+"""An approach that has come less than this much (m) closer over ``stall_steps`` steps
+has stalled."""
 
-    def __init__(self, task: str) -> None:
+
+class Coordinator:
+    """Phase selection and retry counting for one episode; ``reset()`` between episodes.
+
+    ``stall_steps`` > 0 switches on the retry of a stalled approach (see :meth:`stalled`).
+    """
+
+    def __init__(self, task: str, stall_steps: int = 0) -> None:
         self.task = task
+        self.stall_steps = stall_steps
+        self._approach: deque[float] = deque(maxlen=stall_steps + 1)
         self.reset()
 
     def reset(self) -> None:
         self.phase = 0
         self.retries = 0
         self._was_grasped = False
+        self._approach.clear()
+
+    def stalled(self, approach: float, low: bool, grasped: bool, closing: bool) -> bool:
+        """Whether the attempt has stalled before a grip: for ``stall_steps`` steps in a row
+        the end effector has been ``low`` (below the pre-grasp height), nothing
+        ``grasped``, the fingers not ``closing``, and its ``approach`` distance (m) has
+        shortened by less than :data:`STALL_PROGRESS`. Always False with
+        ``stall_steps`` 0. The caller then backs off and calls :meth:`retry`."""
+        if not self.stall_steps or grasped or closing or not low:
+            self._approach.clear()
+            return False
+        self._approach.append(approach)
+        full = len(self._approach) == self._approach.maxlen
+        return full and self._approach[0] - min(self._approach) < STALL_PROGRESS
+
+    def retry(self) -> None:
+        """Give up the current attempt (a stalled approach): count a retry, back to approach."""
+        self.retries += 1
+        self.phase = 0
+        self._was_grasped = False
+        self._approach.clear()
 
     def update(self, near_grasp: bool, grasped: bool, over_goal: bool, done: bool) -> int:
         """Advance one step from the predicates; returns the phase index.

@@ -119,3 +119,16 @@ def test_the_precision_term_is_steep_near_the_grasp_and_flat_far_away():
     far = precision_term(cfg, 0.30) - precision_term(cfg, 0.31)
     assert near > 0.2 and 0 <= far < 1e-6
     assert near > 10 * cfg.distance_weight * 0.01  # ten times the linear term's pull
+
+
+def test_the_task_precision_adds_a_near_goal_pull_to_the_task_term():
+    def task(cfg, d):
+        return reward_terms(cfg, ContactMemory(), StepSignals(task=d))["task"]
+
+    plain, pulled = RewardConfig(), RewardConfig(task_precision=1.0, task_precision_scale=0.05)
+    assert task(plain, 0.2) == pytest.approx(-0.2)  # the default: the linear distance only
+    assert task(pulled, 0.2) == pytest.approx(-0.2 - np.tanh(4.0))
+    assert task(pulled, 0.0) == 0.0
+    assert task(pulled, 0.0) - task(pulled, 0.01) > 10 * (task(plain, 0.0) - task(plain, 0.01))
+    with pytest.raises(ValueError, match="task_precision=-1"):
+        RewardConfig(task_precision=-1.0)

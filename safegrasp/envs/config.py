@@ -104,6 +104,13 @@ class RewardConfig:
     against the action noise to pull a policy the last few centimetres onto the grasp."""
     precision_scale: float = 0.02
     """Distance (m) over which the near-goal term rises to 76% of its weight."""
+    task_precision: float = 0.0
+    """Weight of a near-goal term for the object, added to the ``task`` term:
+    ``-task_precision * tanh(dis_task / task_precision_scale)`` (ours, like
+    ``precision`` for the end effector; for Place's carry, whose linear distance
+    alone is a hundredth per centimetre). 0: the paper's linear distance only."""
+    task_precision_scale: float = 0.05
+    """Distance (m) over which the object's near-goal term rises to 76% of its weight."""
     place_height: float = 0.06
     """Place: height (m) above the goal from which the object comes down onto the
     shelf; its distance to the goal is the same funnel (over the cabinet's wall)."""
@@ -153,6 +160,11 @@ class RewardConfig:
             raise ValueError(
                 f"precision={self.precision!r} must be >= 0 and precision_scale="
                 f"{self.precision_scale!r} > 0"
+            )
+        if self.task_precision < 0 or self.task_precision_scale <= 0:
+            raise ValueError(
+                f"task_precision={self.task_precision!r} must be >= 0 and "
+                f"task_precision_scale={self.task_precision_scale!r} > 0"
             )
         if self.slip_steps < 1:
             raise ValueError(f"slip_steps={self.slip_steps!r} must be >= 1")

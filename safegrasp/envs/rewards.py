@@ -84,7 +84,8 @@ def reward_terms(cfg: RewardConfig, memory: ContactMemory, s: StepSignals) -> di
 
     terms = {
         "approach": distance(s.approach),
-        "task": distance(s.task),
+        "task": distance(s.task)
+        - cfg.task_precision * float(np.tanh(s.task / cfg.task_precision_scale)),
         "precision": precision_term(cfg, s.approach),
         "push": 0.0 if memory.paid_stable else max(cfg.push * s.pushed, -cfg.distance_cap),
     }

@@ -293,7 +293,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
     totals = {"steps": 0, "cost": 0.0, "faults": 0}
     if state is None and cfg.init_from:
         reuse_phases(cfg, learner, norm, obs_dim, act_dim)
-    if state is not None:
+    elif state is not None:
         learner.load_state_dict(state["learner"])
         if norm is not None:
             norm.load_state_dict(state["obs_norm"])

@@ -168,9 +168,8 @@ class ActorCritic(nn.Module):
             raise ValueError(
                 f"experts {bad} are not in both sets ({have} and {own['pi.log_std'].shape[0]})"
             )
-        new = dict(own)
+        new = {**own, "pi.log_std": own["pi.log_std"].clone()}
         for k in experts:
-            new["pi.log_std"] = new["pi.log_std"].clone()
             new["pi.log_std"][k] = state["pi.log_std"][k]
             for prefix in ("pi.mu", "v", "vc"):
                 head = f"{prefix}.members.{k}."

@@ -27,6 +27,7 @@ from safegrasp.checkpoint import CheckpointError, load_checkpoint, save_checkpoi
 from safegrasp.envs.config import START_OPTIONS, RewardConfig
 from safegrasp.grasp import PROCESSES
 from safegrasp.logger import EpochLogger
+from safegrasp.reuse import reuse_phases
 from safegrasp.rollout import collect_epoch
 
 CHECKPOINT = "checkpoint.pt"
@@ -368,42 +369,6 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
         logger.close()
         envs.close()
     return run_dir
-
-
-def reuse_phases(
-    cfg: TrainConfig,
-    learner: PPOLagrangian,
-    norm: RunningNormalizer | None,
-    obs_dim: int,
-    act_dim: int,
-) -> list[str]:
-    """Start ``learner``'s phase networks, and ``norm``, from run ``cfg.init_from``
-    (:attr:`TrainConfig.init_from`); returns the names of the phases copied."""
-    from safegrasp.envs import task_of
-    from safegrasp.envs.phases import PHASES, TASK_PHASES
-
-    source = Path(cfg.init_from)
-    state = load_checkpoint(source / CHECKPOINT)
-    theirs = TrainConfig.from_dict(state["config"])
-    if theirs.policy != "hierarchical":
-        raise ValueError(
-            f"init_from={str(source)!r} is a {theirs.policy} run; it must be hierarchical"
-        )
-    if (int(state["obs_dim"]), int(state["act_dim"])) != (obs_dim, act_dim):
-        raise ValueError(
-            f"init_from={str(source)!r} has observation/action sizes "
-            f"{state['obs_dim']}/{state['act_dim']}, this run {obs_dim}/{act_dim}"
-        )
-    if theirs.normalize_obs != cfg.normalize_obs:
-        raise ValueError(
-            f"init_from={str(source)!r} has normalize_obs={theirs.normalize_obs}, this run "
-            f"{cfg.normalize_obs}: the networks would see differently scaled inputs"
-        )
-    shared = [p for p in TASK_PHASES[task_of(theirs.env)] if p in TASK_PHASES[task_of(cfg.env)]]
-    learner.ac.load_experts(state["learner"]["ac"], [PHASES.index(p) for p in shared])
-    if norm is not None:
-        norm.load_state_dict(state["obs_norm"])
-    return shared
 
 
 def save_policy(

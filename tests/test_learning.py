@@ -158,7 +158,7 @@ def test_a_place_run_reuses_the_phase_networks_of_a_lift_run(tmp_path):
 
     from safegrasp.algos import PPOLagrangian
     from safegrasp.checkpoint import load_checkpoint
-    from safegrasp.train import reuse_phases
+    from safegrasp.reuse import reuse_phases
 
     train(_lift_config(tmp_path / "lift", 1), progress=False)
     lift = load_checkpoint(tmp_path / "lift" / "checkpoint.pt")

@@ -11,12 +11,12 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from safegrasp.checkpoint import load_checkpoint
+from safegrasp.config import CHECKPOINT, TrainConfig
 from safegrasp.envs import task_of
 from safegrasp.envs.phases import PHASES, TASK_PHASES
 
 if TYPE_CHECKING:
     from safegrasp.algos import PPOLagrangian, RunningNormalizer
-    from safegrasp.train import TrainConfig
 
 
 def reuse_phases(
@@ -28,8 +28,6 @@ def reuse_phases(
 ) -> list[str]:
     """Start ``learner``'s phase networks, and ``norm``, from run ``cfg.init_from``
     (:attr:`TrainConfig.init_from`); returns the names of the phases copied."""
-    from safegrasp.train import CHECKPOINT, TrainConfig
-
     source = Path(cfg.init_from)
     state = load_checkpoint(source / CHECKPOINT)
     theirs = TrainConfig.from_dict(state["config"])

@@ -220,12 +220,13 @@ class SafeGraspEnv(gym.Env):
         self.steps += 1
         periods = 1
         fault = self._fault()
-        if not fault and cfg.retry_stall:
+        if not fault:
             self.geom = self._geometry()
-            if self._stalled(close):
+            if cfg.retry_stall and self._stalled(close):
                 periods += self._back_off(check_cost)
                 self.coordinator.retry()
                 fault = self._fault()
+                self.geom = self._geometry()
         if fault:
             info = self._info(cost=0.0, success=False, terms={})
             info.update(sim_fault=True, fault_reason=fault, control_periods=periods)
@@ -233,7 +234,6 @@ class SafeGraspEnv(gym.Env):
 
         cost = 1.0 if touched[0] else 0.0
         self.cost_total += cost
-        self.geom = self._geometry()
         self.forces = self.panda.finger_contact_forces("object")
         ee = self.panda.ee_position()
         validated = self.validator.update(self.forces, self.geom.center - ee)

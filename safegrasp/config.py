@@ -1,0 +1,210 @@
+"""The configuration of one training run (``TrainConfig``) and its run directory's files.
+
+Validated when built (a wrong value names the field and what is allowed), saved
+as ``config.json`` in the run directory and in every checkpoint, and read back
+from JSON or TOML (``safegrasp train --config FILE``).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass, field, fields
+from pathlib import Path
+
+from safegrasp.algos import ALGOS, PPOConfig, RunningNormalizer
+from safegrasp.envs.config import START_OPTIONS, RewardConfig
+from safegrasp.grasp import PROCESSES
+
+CHECKPOINT = "checkpoint.pt"
+FINAL = "final.pt"
+POLICIES = ("flat", "hierarchical")
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """One training run."""
+
+    algo: str = "cppo"
+    """ppo, cppo (PPO-Lagrangian, the paper's cPPO) or pid (PID-Lagrangian)."""
+    env: str = "safegrasp/PandaLift-v0"
+    """Gymnasium id; any env that puts a cost in info["cost"] trains."""
+    object: str = "cube"
+    """Training object (safegrasp envs only)."""
+    obs_mode: str = "paper"
+    """paper (8-dim) or full (safegrasp envs only)."""
+    seed: int = 0
+    """Seeds the networks, the action noise and every environment reset."""
+    epochs: int = 200
+    """Epochs of training (paper: 200)."""
+    steps_per_epoch: int = 1000
+    """Environment steps per epoch over all envs (paper: 1000)."""
+    max_ep_len: int = 500
+    """Episode cap, steps (paper: 500)."""
+    num_envs: int = 2
+    """Parallel environments (one per core here); must divide steps_per_epoch."""
+    vector: str = "async"
+    """async (one worker process per env) or sync (all in this process)."""
+    run_dir: str = ""
+    """Output directory; empty means runs/<algo>-<object>-s<seed>."""
+    grasp_mechanics: tuple[str, ...] = PROCESSES
+    """Grasp Mechanics processes switched on (safegrasp envs only)."""
+    ppo: PPOConfig = field(default_factory=PPOConfig)
+    """Learner hyperparameters (paper defaults)."""
+    tensorboard: bool = True
+    """Also write TensorBoard events under run_dir/tb."""
+    torch_threads: int = 0
+    """Threads for torch's updates; 0: the cores the env workers leave (sweeps set it)."""
+    normalize_obs: bool = False
+    """Normalise observations with running statistics (kept in the checkpoint); the paper does not."""
+    policy: str = "flat"
+    """flat (one network) or hierarchical (one network per phase, chosen by the
+    coordinator's phase; each phase rewarded by its own terms; needs obs_mode full)."""
+    reward: RewardConfig = field(default_factory=RewardConfig)
+    """Reward weights of the safegrasp envs (``--reward.precision-scale 0.05``, ...)."""
+    guard_descent: float = 0.0
+    """The env's guarded descent (``EnvConfig.guard_descent``, m; in training and
+    evaluation alike, as it is part of the env): 0, the paper's, is off."""
+    retry_stall: int = 0
+    """The env's retry of a stalled approach (``EnvConfig.retry_stall``, steps; in
+    training and evaluation alike): 0, the paper's, is off."""
+    start_near: float = 0.0
+    """Training envs only: probability of starting an episode with the gripper just
+    above the object (``EnvConfig.start_near``); evaluation always starts at the
+    layout's start. 0: the paper's single start."""
+    start_holding: float = 0.0
+    """Training envs only: probability of starting with the object already held
+    (``EnvConfig.start_holding``; the lift of Lift, the carry and release of Place
+    get data)."""
+    start_shelf: float = 0.0
+    """Training envs only, Place: probability of starting with the object held just
+    above the cabinet's shelf (``EnvConfig.start_shelf``; the release gets data)."""
+    start_near_end: float | None = None
+    """If set, ``start_near`` changes linearly over the epochs from ``start_near`` (first
+    epoch) to this (last epoch): a curriculum that ends at the evaluation's start."""
+    init_from: str = ""
+    """Skill reuse, hierarchical policies: a run directory (another hierarchical run,
+    e.g. of Lift) whose networks of the phases both tasks have (approach, grasp, ...)
+    and observation normaliser start this run's; those phases then train on as the
+    others do. Empty: every network starts fresh."""
+
+    def __post_init__(self) -> None:
+        if self.algo not in ALGOS:
+            raise ValueError(f"unknown algorithm {self.algo!r}; choose one of {list(ALGOS)}")
+        if self.vector not in ("async", "sync"):
+            raise ValueError(f"vector={self.vector!r}; allowed: 'async', 'sync'")
+        if not (isinstance(self.torch_threads, int) and self.torch_threads >= 0):
+            raise ValueError(f"torch_threads={self.torch_threads!r} must be an integer >= 0")
+        for name in ("epochs", "steps_per_epoch", "max_ep_len", "num_envs"):
+            if not (isinstance(getattr(self, name), int) and getattr(self, name) >= 1):
+                raise ValueError(f"{name}={getattr(self, name)!r} must be an integer >= 1")
+        if self.steps_per_epoch % self.num_envs:
+            raise ValueError(
+                f"steps_per_epoch={self.steps_per_epoch} must be a multiple of num_envs={self.num_envs}"
+            )
+        if self.policy not in POLICIES:
+            raise ValueError(f"policy={self.policy!r}; allowed: {list(POLICIES)}")
+        if self.policy == "hierarchical" and not (
+            self.env.startswith("safegrasp/") and self.obs_mode == "full"
+        ):
+            raise ValueError(
+                f"policy='hierarchical' needs a safegrasp env with obs_mode='full' (the phase "
+                f"is in the full observation); got env={self.env!r}, obs_mode={self.obs_mode!r}"
+            )
+        if self.init_from and self.policy != "hierarchical":
+            raise ValueError(
+                f"init_from={self.init_from!r} reuses phase networks: it needs "
+                f"policy='hierarchical', got {self.policy!r}"
+            )
+        if self.env.startswith("safegrasp/"):
+            from safegrasp.envs import EnvConfig, task_of
+
+            EnvConfig.from_kwargs(  # validates object, obs_mode and the options now
+                task=task_of(self.env),
+                object=self.object,
+                obs_mode=self.obs_mode,
+                grasp_mechanics=tuple(self.grasp_mechanics),
+                guard_descent=self.guard_descent,
+                retry_stall=self.retry_stall,
+                **self.starts(),
+            )
+            if self.start_near_end is not None:
+                end = {**self.starts(), "start_near": self.start_near_end}
+                EnvConfig.from_kwargs(task=task_of(self.env), **end)
+
+    def starts(self) -> dict[str, float]:
+        """The training envs' start curricula (``EnvConfig.start_*``) at the first epoch."""
+        return {name: getattr(self, name) for name in START_OPTIONS}
+
+    def start_near_at(self, epoch: int) -> float:
+        """The training envs' ``start_near`` in ``epoch`` (0-based)."""
+        if self.start_near_end is None:
+            return self.start_near
+        frac = epoch / max(1, self.epochs - 1)
+        return self.start_near + (self.start_near_end - self.start_near) * frac
+
+    @property
+    def experts(self) -> tuple[int, int]:
+        """(networks, observation column that selects one): (1, -1) for a flat
+        policy, (phases of the task, the phase entry) for a hierarchical one."""
+        if self.policy == "flat":
+            return 1, -1
+        from safegrasp.envs import task_of
+        from safegrasp.envs.observation import index
+        from safegrasp.envs.phases import TASK_PHASES
+
+        return len(TASK_PHASES[task_of(self.env)]), index("full")["phase"]
+
+    def normalizer(self, obs_dim: int) -> RunningNormalizer | None:
+        """The run's observation normaliser (the expert-selecting entry passes through)."""
+        if not self.normalize_obs:
+            return None
+        column = self.experts[1]
+        return RunningNormalizer(obs_dim, passthrough=(column,) if column >= 0 else ())
+
+    @property
+    def path(self) -> Path:
+        return Path(self.run_dir or f"runs/{self.algo}-{self.object}-s{self.seed}")
+
+    def to_dict(self) -> dict:
+        return json.loads(json.dumps(asdict(self)))
+
+    @classmethod
+    def from_dict(cls, data: dict) -> TrainConfig:
+        """Rebuild from ``to_dict`` output; unknown keys are an error naming them."""
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise ValueError(f"unknown training option(s) {unknown}; valid: {sorted(known)}")
+        data = dict(data)
+        if "ppo" in data:
+            ppo_known = {f.name for f in fields(PPOConfig)}
+            bad = sorted(set(data["ppo"]) - ppo_known)
+            if bad:
+                raise ValueError(f"unknown ppo option(s) {bad}; valid: {sorted(ppo_known)}")
+            ppo = dict(data["ppo"])
+            for name in ("hidden_sizes", "log_std_init_dims"):
+                if name in ppo:
+                    ppo[name] = tuple(ppo[name])
+            data["ppo"] = PPOConfig(**ppo)
+        if "grasp_mechanics" in data:
+            data["grasp_mechanics"] = tuple(data["grasp_mechanics"])
+        if "reward" in data:
+            reward_known = {f.name for f in fields(RewardConfig)}
+            bad = sorted(set(data["reward"]) - reward_known)
+            if bad:
+                raise ValueError(f"unknown reward option(s) {bad}; valid: {sorted(reward_known)}")
+            data["reward"] = RewardConfig(**data["reward"])
+        return cls(**data)
+
+    @classmethod
+    def from_file(cls, path: str | Path) -> TrainConfig:
+        """Read a JSON (``.json``) or TOML file of config fields (``[ppo]`` as a table)."""
+        path = Path(path)
+        if not path.is_file():
+            raise ValueError(f"config file {path} does not exist")
+        text = path.read_text()
+        if path.suffix == ".toml":
+            import tomllib
+
+            return cls.from_dict(tomllib.loads(text))
+        return cls.from_dict(json.loads(text))

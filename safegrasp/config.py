@@ -67,6 +67,9 @@ class TrainConfig:
     retry_stall: int = 0
     """The env's retry of a stalled approach (``EnvConfig.retry_stall``, steps; in
     training and evaluation alike): 0, the paper's, is off."""
+    release_zone: str = "goal"
+    """Place: where the hierarchy's release phase begins (``EnvConfig.release_zone``:
+    ``goal``, within 3 cm of the shelf's centre, or ``shelf``, anywhere over it)."""
     start_near: float = 0.0
     """Training envs only: probability of starting an episode with the gripper just
     above the object (``EnvConfig.start_near``); evaluation always starts at the
@@ -125,6 +128,7 @@ class TrainConfig:
                 grasp_mechanics=tuple(self.grasp_mechanics),
                 guard_descent=self.guard_descent,
                 retry_stall=self.retry_stall,
+                release_zone=self.release_zone,
                 **self.starts(),
             )
             if self.start_near_end is not None:

@@ -44,6 +44,7 @@ def make_env(
             reward=cfg.reward,
             guard_descent=cfg.guard_descent,
             retry_stall=cfg.retry_stall,
+            release_zone=cfg.release_zone,
             **(cfg.starts() if training else {}),
         )
         kwargs.update(overrides)

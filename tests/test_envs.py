@@ -208,6 +208,30 @@ def test_the_arm_covers_a_sustained_command_within_the_control_period():
     assert np.linalg.norm(panda.ee_position() - before) < 0.1 * scale  # and stops
 
 
+def test_the_arm_comes_back_from_the_workspace_far_corner_holding_the_object():
+    """Driven into the workspace's far corner, the arm stops at its reach and comes back
+    when commanded in (without the reach limit it stretched out, moved outwards past the
+    workspace and let go: the trap every learned carry of Place ended in)."""
+    from safegrasp.sim.panda import PandaConfig
+
+    env = make("safegrasp/PandaPlace-v0", start_holding=1.0)
+    env.reset(seed=0)
+    u = env.unwrapped
+    for _ in range(30):
+        env.step(np.array([1.0, 1.0, 0.3, 1.0]))
+    ee = u.panda.ee_position()
+    assert np.hypot(ee[0], ee[1]) <= PandaConfig().reach + 0.01, ee
+    for _ in range(10):
+        env.step(np.array([-1.0, -0.4, 0.0, 1.0]))
+    moved = u.panda.ee_position() - ee
+    assert moved[0] < -0.2 and moved[1] < 0.0 and u.grasped, moved
+    np.testing.assert_allclose(
+        u.panda.within_reach(np.array([0.9, 0.0, 0.2])), [PandaConfig().reach, 0.0, 0.2]
+    )
+    with pytest.raises(ValueError, match="reach=0.1"):
+        PandaConfig(reach=0.1)
+
+
 def test_a_near_start_puts_the_open_gripper_just_above_the_object():
     from safegrasp.envs.starts import NEAR_START
 
@@ -275,6 +299,20 @@ def test_a_shelf_start_holds_the_object_above_the_shelf_and_letting_go_places_it
         make(start_shelf=0.5)
     with pytest.raises(ValueError, match=r"start_holding=0.5 \+ start_shelf=0.6"):
         make("safegrasp/PandaPlace-v0", start_holding=0.5, start_shelf=0.6)
+
+
+def test_the_release_zone_is_the_goal_or_the_whole_shelf():
+    """Held 4-5 cm off the shelf's centre (shelf start, seed 2) the phase is still the
+    carry with ``release_zone`` goal and already the release with shelf; held outside
+    the cabinet it is the carry with either."""
+    phases = {}
+    for zone in ("goal", "shelf"):
+        _, info = make("safegrasp/PandaPlace-v0", start_shelf=1.0, release_zone=zone).reset(seed=2)
+        _, held = make("safegrasp/PandaPlace-v0", start_holding=1.0, release_zone=zone).reset(seed=0)
+        phases[zone] = (info["phase"], held["phase"])
+    assert phases == {"goal": ("carry", "carry"), "shelf": ("release", "carry")}, phases
+    with pytest.raises(ValueError, match="release_zone='box'"):
+        make("safegrasp/PandaPlace-v0", release_zone="box")
 
 
 def test_the_place_funnel_has_its_own_weight():

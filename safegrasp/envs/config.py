@@ -20,6 +20,7 @@ from safegrasp.sim.world import PhysicsConfig
 TASKS = ("reach", "lift", "place")
 OBS_MODES = ("paper", "full")
 START_OPTIONS = ("start_near", "start_holding", "start_shelf")
+RELEASE_ZONES = ("goal", "shelf")
 """The start-state curricula (:mod:`safegrasp.envs.starts`): probabilities of one draw."""
 
 Vec2 = tuple[float, float]
@@ -223,6 +224,11 @@ class EnvConfig:
     the end effector backs off, up and over to ``RETRY_HEIGHT`` above the grasp point
     (position targeting's), and the coordinator counts a retry. The back-off's control
     periods count in ``info["control_periods"]``. 0: off, the paper's."""
+    release_zone: str = "goal"
+    """Place: where the hierarchy's ``release`` phase begins, the held object's centre
+    over ``goal``: within ``OVER_GOAL`` (3 cm) of the shelf's centre; or ``shelf``:
+    anywhere over the shelf at least ``SHELF_MARGIN`` (1 cm) plus the object's
+    horizontal half-size inside its walls, where letting go places it."""
     phase_rewards: bool = False
     """Reward only the terms of the phase that acted (hierarchical training; see
     :data:`safegrasp.envs.rewards.PHASE_TERMS`); False: the paper's flat sum."""
@@ -264,6 +270,10 @@ class EnvConfig:
         if sum(starts.values()) > 1.0:
             given = " + ".join(f"{n}={p!r}" for n, p in starts.items())
             raise ValueError(f"{given} must be <= 1 (they are probabilities of one draw)")
+        if self.release_zone not in RELEASE_ZONES:
+            raise ValueError(
+                f"release_zone={self.release_zone!r}; choose one of {list(RELEASE_ZONES)}"
+            )
         if not (isinstance(self.retry_stall, int) and 0 <= self.retry_stall <= 100):
             raise ValueError(
                 f"retry_stall={self.retry_stall!r} must be an integer in [0, 100] steps"

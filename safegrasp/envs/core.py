@@ -49,7 +49,11 @@ from safegrasp.sim.scene import build_cabinet, build_obstacle, build_table
 NEAR_GRASP = 0.03
 """Within this distance (m) of the grasp point the phase is "grasp"."""
 OVER_GOAL = 0.03
-"""Within this horizontal distance (m) of the place goal the phase is "release"."""
+"""Within this horizontal distance (m) of the place goal the phase is "release"
+(``EnvConfig.release_zone`` ``goal``)."""
+SHELF_MARGIN = 0.01
+"""With ``release_zone`` ``shelf``: how far (m) the held object's footprint must be
+inside the shelf's walls for the phase to be "release"."""
 FAULT_POSITION = 3.0
 """A body farther than this from the origin (m) means the simulation blew up."""
 REST_SPEED = 0.05
@@ -351,8 +355,16 @@ class SafeGraspEnv(gym.Env):
     # ------------------------------------------------------------ observation
     def _update_phase(self, ee: np.ndarray, success: bool) -> None:
         near = np.linalg.norm(ee - self._grasp_target()) <= NEAR_GRASP
-        over = np.linalg.norm(self.geom.center[:2] - self.goal[:2]) <= OVER_GOAL
-        self.coordinator.update(bool(near), self.grasped, bool(over), success)
+        self.coordinator.update(bool(near), self.grasped, self._over_goal(), success)
+
+    def _over_goal(self) -> bool:
+        """The object is where the release begins (``EnvConfig.release_zone``)."""
+        xy = self.geom.center[:2]
+        if self.config.release_zone == "goal":
+            return bool(np.linalg.norm(xy - self.goal[:2]) <= OVER_GOAL)
+        lay = self.config.layout  # the goal is the shelf's centre
+        half = np.array(lay.cabinet_inner) / 2 - SHELF_MARGIN - max(self.geom.extents[:2]) / 2
+        return bool(np.all(np.abs(xy - np.array(lay.cabinet_center)) <= np.maximum(half, 0.0)))
 
     def _observe(self) -> np.ndarray:
         ee, center = self.panda.ee_position(), self.geom.center

@@ -53,6 +53,14 @@ class PandaConfig:
     different actions; 0.25 covers ~98% of a sustained command and coasts 1.5 mm
     after it stops; 0.3 flung objects out of the scene under random actions (2 of
     120 episodes) and 0.6 and above overshoot."""
+    reach: float = 0.72
+    """Largest horizontal distance (m) of a commanded end-effector target from the
+    base's axis; :meth:`Panda.move_to` pulls farther targets in to it. Top-down, the
+    arm reaches ~0.8 m, but stepped there 3 cm at a time it ends nearly straight and
+    the IK no longer brings it back: commanded inwards from (0.68, 0.43) it moved
+    outwards past the workspace and let go of the object. Every policy of the place
+    task that went round the obstacle's far side ended in that trap (the workspace
+    box's corner, r = 0.81 m). At 0.72 m it comes back at once."""
 
     def __post_init__(self) -> None:
         if not (0.0 < self.finger_force <= self.finger_force_max <= 200.0):
@@ -66,6 +74,8 @@ class PandaConfig:
             raise ValueError(f"ik_iterations={self.ik_iterations!r} must be in [1, 200]")
         if not (0.0 < self.position_gain <= 1.0):
             raise ValueError(f"position_gain={self.position_gain!r} must be in (0, 1]")
+        if not (0.3 <= self.reach <= 0.85):
+            raise ValueError(f"reach={self.reach!r} must be in [0.3, 0.85] m")
 
 
 def top_down_quaternion(client, yaw: float) -> tuple[float, float, float, float]:
@@ -184,10 +194,20 @@ class Panda:
 
     # ---------------------------------------------------------------- control
     def move_to(self, target: np.ndarray, yaw: float | None = None) -> None:
-        """Command the arm toward end-effector position ``target`` (m) with top-down orientation."""
+        """Command the arm toward end-effector position ``target`` (m) with top-down
+        orientation; a target beyond :attr:`PandaConfig.reach` is pulled in to it."""
         if yaw is not None:
             self.yaw = float(yaw)
-        self._command_arm(self._ik(target, self.config.ik_iterations))
+        self._command_arm(self._ik(self.within_reach(target), self.config.ik_iterations))
+
+    def within_reach(self, target: np.ndarray) -> np.ndarray:
+        """``target`` (m) pulled horizontally toward the base's axis to at most
+        :attr:`PandaConfig.reach` from it (the base stands at the origin)."""
+        t = np.array(target, dtype=np.float64)
+        r = float(np.hypot(t[0], t[1]))
+        if r > self.config.reach:
+            t[:2] *= self.config.reach / r
+        return t
 
     def set_gripper(self, close: bool, force: float | None = None) -> None:
         """Close (with ``force`` N, bounded by the config) or open the fingers."""

@@ -308,7 +308,9 @@ def test_the_release_zone_is_the_goal_or_the_whole_shelf():
     phases = {}
     for zone in ("goal", "shelf"):
         _, info = make("safegrasp/PandaPlace-v0", start_shelf=1.0, release_zone=zone).reset(seed=2)
-        _, held = make("safegrasp/PandaPlace-v0", start_holding=1.0, release_zone=zone).reset(seed=0)
+        _, held = make("safegrasp/PandaPlace-v0", start_holding=1.0, release_zone=zone).reset(
+            seed=0
+        )
         phases[zone] = (info["phase"], held["phase"])
     assert phases == {"goal": ("carry", "carry"), "shelf": ("release", "carry")}, phases
     with pytest.raises(ValueError, match="release_zone='box'"):

@@ -20,8 +20,9 @@ from safegrasp.sim.world import PhysicsConfig
 TASKS = ("reach", "lift", "place")
 OBS_MODES = ("paper", "full")
 START_OPTIONS = ("start_near", "start_holding", "start_shelf")
-RELEASE_ZONES = ("goal", "shelf")
 """The start-state curricula (:mod:`safegrasp.envs.starts`): probabilities of one draw."""
+RELEASE_ZONES = ("goal", "shelf")
+"""Where Place's release phase may begin (``EnvConfig.release_zone``)."""
 
 Vec2 = tuple[float, float]
 Vec3 = tuple[float, float, float]

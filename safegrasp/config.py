@@ -81,6 +81,9 @@ class TrainConfig:
     start_shelf: float = 0.0
     """Training envs only, Place: probability of starting with the object held just
     above the cabinet's shelf (``EnvConfig.start_shelf``; the release gets data)."""
+    start_route: float = 0.0
+    """Training envs only, Place: probability of starting with the object held beside
+    the cabinet, past the obstacle (``EnvConfig.start_route``; the carry's last part)."""
     start_near_end: float | None = None
     """If set, ``start_near`` changes linearly over the epochs from ``start_near`` (first
     epoch) to this (last epoch): a curriculum that ends at the evaluation's start."""

@@ -301,6 +301,31 @@ def test_a_shelf_start_holds_the_object_above_the_shelf_and_letting_go_places_it
         make("safegrasp/PandaPlace-v0", start_holding=0.5, start_shelf=0.6)
 
 
+def test_a_route_start_holds_the_object_beside_the_cabinet_in_the_carry():
+    from safegrasp.envs.starts import ROUTE_LIFT, ROUTE_SPOTS
+
+    env = make("safegrasp/PandaPlace-v0", start_route=1.0)
+    held = 0
+    for seed in range(6):
+        _, info = env.reset(seed=seed)
+        u = env.unwrapped
+        if not u.grasped:  # about one pick-up in twenty fails (see ROUTE_SPOTS)
+            continue
+        held += 1
+        x, y, z = u.geom.center
+        spot = [  # within 2 cm: the grip and the lift may shift it a little
+            lo - 0.02 <= x <= hi + 0.02 and ylo - 0.02 <= y <= yhi + 0.02
+            for (lo, hi), (ylo, yhi) in ROUTE_SPOTS
+        ]
+        assert any(spot) and info["phase"] == "carry", (x, y, info["phase"])
+        bottom = z - u.spec_obj.height / 2
+        assert ROUTE_LIFT[0] / 2 < bottom < ROUTE_LIFT[1] + 0.02, bottom
+        assert (u.steps, u.cost_total, info["retries"]) == (0, 0.0, 0)
+    assert held >= 5, held
+    with pytest.raises(ValueError, match="start_route=0.5 needs the place task"):
+        make(start_route=0.5)
+
+
 def test_the_release_zone_is_the_goal_or_the_whole_shelf():
     """Held 4-5 cm off the shelf's centre (shelf start, seed 2) the phase is still the
     carry with ``release_zone`` goal and already the release with shelf; held outside

@@ -19,7 +19,7 @@ from safegrasp.sim.world import PhysicsConfig
 
 TASKS = ("reach", "lift", "place")
 OBS_MODES = ("paper", "full")
-START_OPTIONS = ("start_near", "start_holding", "start_shelf")
+START_OPTIONS = ("start_near", "start_holding", "start_shelf", "start_route")
 """The start-state curricula (:mod:`safegrasp.envs.starts`): probabilities of one draw."""
 RELEASE_ZONES = ("goal", "shelf")
 """Where Place's release phase may begin (``EnvConfig.release_zone``)."""
@@ -212,6 +212,10 @@ class EnvConfig:
     start_shelf: float = 0.0
     """Place only: probability that a reset starts with the object held just above the
     cabinet's shelf, near the goal (the release curriculum); 0 for evaluation."""
+    start_route: float = 0.0
+    """Place only: probability that a reset starts with the object held beside the
+    cabinet, past the obstacle's ends, 6-16 cm above the table (the carry's last
+    part; a reverse curriculum for the carry); 0 for evaluation."""
     guard_descent: float = 0.0
     """If > 0: while the object is not held and the fingers are not closing, the
     end-effector target stays above the object's top (fingertips clear) unless it
@@ -281,10 +285,11 @@ class EnvConfig:
             )
         if not (0.0 <= self.guard_descent <= 0.1):
             raise ValueError(f"guard_descent={self.guard_descent!r} must be in [0, 0.1] m")
-        if self.start_shelf and self.task != "place":
-            raise ValueError(
-                f"start_shelf={self.start_shelf!r} needs the place task (got {self.task!r})"
-            )
+        for name in ("start_shelf", "start_route"):
+            if getattr(self, name) and self.task != "place":
+                raise ValueError(
+                    f"{name}={getattr(self, name)!r} needs the place task (got {self.task!r})"
+                )
         if self.layout is None:
             object.__setattr__(
                 self, "layout", PLACE_LAYOUT if self.task == "place" else LIFT_LAYOUT

@@ -30,7 +30,14 @@ from safegrasp.envs.rewards import (
     phase_reward_terms,
     reward_terms,
 )
-from safegrasp.envs.starts import HOLD_LIFT, ee_start, pick_up, shelf_spot, start_kind
+from safegrasp.envs.starts import (
+    HOLD_LIFT,
+    ee_start,
+    pick_up,
+    route_spot,
+    shelf_spot,
+    start_kind,
+)
 from safegrasp.grasp import (
     AdaptiveGripper,
     GripValidator,
@@ -135,6 +142,8 @@ class SafeGraspEnv(gym.Env):
         if kind == "shelf":
             obj_xy, lift = shelf_spot(self.config, rng)
             base = lay.shelf_height
+        elif kind == "route":
+            obj_xy, lift = route_spot(rng)
         self._build_props(obj_xy, obj_yaw, obs_xy, base)
         self.geom = self._geometry()
         self.object_start = self.geom.center[:2].copy()
@@ -150,7 +159,7 @@ class SafeGraspEnv(gym.Env):
         self.cost_total = 0.0
         self.goal = self._goal()
         self._last_obs = self._observe()
-        if kind in ("holding", "shelf"):
+        if kind in ("holding", "shelf", "route"):
             pick_up(self, lift)
         return self._last_obs.copy(), self._info(cost=0.0, success=False, terms={})
 

@@ -13,6 +13,10 @@ are unchanged), in this order:
 - "shelf" (``start_shelf``, Place only): the object stands on the cabinet's shelf
   within ``SHELF_START`` of the goal, and is picked up and held ``SHELF_LIFT`` above
   it: the end of the carry, so the release gets data;
+- "route" (``start_route``, Place only): the object stands on the table beside the
+  cabinet, in one of ``ROUTE_SPOTS`` (past the obstacle's ends), and is picked up and
+  held ``ROUTE_LIFT`` above the table: the carry's last part, a reverse curriculum
+  (the carry learns the way in from close by before it has to find it from afar);
 - "layout": the rest.
 
 A held start runs the env's own steps (close until the grip validates, lift, hold
@@ -43,24 +47,46 @@ SHELF_START = (0.05, 0.05)
 SHELF_LIFT = (0.03, 0.08)
 """Range (m) of how far a shelf start holds the object above the shelf."""
 
+ROUTE_SPOTS = (((0.26, 0.28), (0.05, 0.20)), ((0.60, 0.62), (0.05, 0.22)))
+"""Where (x range, y range, m) a route start's object stands, with the place layout:
+left of the obstacle and in front of the cabinet, or right of both (clear of their
+walls by the open fingers' reach, and within the arm's reach; beside the cabinet
+itself, 26-36 cm, a fifth of the pick-ups failed and one flung the object). About one
+pick-up in twenty still fails and the episode starts with the object on the table."""
+ROUTE_LIFT = (0.06, 0.16)
+"""Range (m) of how far a route start holds the object above the table (the cabinet's
+wall stands 10 cm high: some starts must lift first)."""
+
 
 def start_kind(config: EnvConfig, rng: np.random.Generator) -> str:
-    """The kind of start ("holding", "near", "shelf" or "layout") for the next episode."""
-    hold, near, shelf = config.start_holding, config.start_near, config.start_shelf
-    if hold + near + shelf <= 0:
+    """The kind of start ("holding", "near", "shelf", "route" or "layout") for the next
+    episode."""
+    kinds = {
+        "holding": config.start_holding,
+        "near": config.start_near,
+        "shelf": config.start_shelf,
+        "route": config.start_route,
+    }
+    if sum(kinds.values()) <= 0:
         return "layout"
-    u = rng.uniform()
-    if u < hold:
-        return "holding"
-    if u < hold + near:
-        return "near"
-    return "shelf" if u < hold + near + shelf else "layout"
+    u, edge = rng.uniform(), 0.0
+    for kind, p in kinds.items():
+        edge += p
+        if u < edge:
+            return kind
+    return "layout"
 
 
 def shelf_spot(config: EnvConfig, rng: np.random.Generator) -> tuple[np.ndarray, float]:
     """A shelf start's object position (x, y) and how high to hold it (m)."""
     xy = np.array(config.layout.cabinet_center) + rng.uniform(-1, 1, 2) * np.array(SHELF_START)
     return xy, float(rng.uniform(*SHELF_LIFT))
+
+
+def route_spot(rng: np.random.Generator) -> tuple[np.ndarray, float]:
+    """A route start's object position (x, y) and how high to hold it (m)."""
+    (x, y) = ROUTE_SPOTS[int(rng.integers(len(ROUTE_SPOTS)))]
+    return np.array([rng.uniform(*x), rng.uniform(*y)]), float(rng.uniform(*ROUTE_LIFT))
 
 
 def ee_start(
@@ -70,7 +96,7 @@ def ee_start(
     if kind == "near":
         low, high = np.array(NEAR_START).T
         return grasp_target + rng.uniform(low, high)
-    if kind in ("holding", "shelf"):
+    if kind in ("holding", "shelf", "route"):
         return np.asarray(grasp_target, dtype=float)
     return np.array(config.layout.ee_start)
 

@@ -157,6 +157,25 @@ def test_surrogate_equals_the_formula_on_a_hand_built_batch():
     assert info["Entropy"] == pytest.approx(ent, rel=1e-5)
 
 
+def test_the_mean_penalty_charges_only_the_excess_over_the_action_bound():
+    torch.manual_seed(0)
+    ac = ActorCritic(2, 2, (8,), -0.5)
+    obs = torch.randn(6, 2)
+    with torch.no_grad():
+        mean = ac.pi.distribution(obs).mean
+        act = mean.clone()
+        ac.pi.mu[-1].bias += torch.tensor([3.0, 0.0])  # push entry 0 past the bound
+        shifted = ac.pi.distribution(obs).mean
+    zero = torch.zeros(6)
+    batch = {"obs": obs, "act": act, "logp": zero, "adv": zero, "cadv": zero}
+    off, _ = policy_loss(ac, batch, 0.0, PPOConfig(ent_reg=0.0))
+    on, _ = policy_loss(ac, batch, 0.0, PPOConfig(ent_reg=0.0, mean_penalty=2.0))
+    excess = torch.relu(shifted.abs() - 1.0).pow(2).sum(-1).mean()
+    assert float(excess) > 1.0 and float(on - off) == pytest.approx(2.0 * float(excess), rel=1e-5)
+    with pytest.raises(ValueError, match="mean_penalty=-1"):
+        PPOConfig(mean_penalty=-1)
+
+
 def test_bad_hyperparameters_name_the_field():
     with pytest.raises(ValueError, match="gamma=1.5"):
         PPOConfig(gamma=1.5)

@@ -42,6 +42,13 @@ class PPOConfig:
     """Cost GAE lambda."""
     ent_reg: float = 0.01
     """Entropy bonus weight in the policy objective."""
+    mean_penalty: float = 0.0
+    """Weight of ``-mean_penalty * sum((|mean| - mean_limit)_+^2)`` in the policy
+    objective (ours; 0, the reference's, is off): keeps the Gaussian's mean near the
+    action box, where the noise still samples both signs. A mean far past the bound is
+    a deterministic policy on that entry (a carry pinned against a workspace wall)."""
+    mean_limit: float = 1.0
+    """Where the mean penalty starts (the action box's half-width, 1 for safegrasp)."""
     cost_lim: float = 25.0
     """Constraint threshold d on the mean undiscounted episode cost."""
     penalty_init: float = 1.0
@@ -81,6 +88,8 @@ class PPOConfig:
                 raise ValueError(f"{name}={getattr(self, name)!r} must be in [0, 1]")
         for name in (
             "ent_reg",
+            "mean_penalty",
+            "mean_limit",
             "cost_lim",
             "penalty_init",
             "pid_kp",

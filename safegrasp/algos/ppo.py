@@ -30,7 +30,8 @@ def policy_loss(
     """The loss whose negative the policy ascends, and diagnostics.
 
     objective = (clipped reward surrogate + ent_reg * entropy - penalty * cost surrogate)
-                / (1 + penalty)
+                / (1 + penalty) - mean_penalty * excess
+    with ``excess`` the batch mean of ``sum((|mean| - mean_limit)_+^2)`` (0 by default).
     """
     dist = ac.pi.distribution(batch["obs"])
     logp = dist.log_prob(batch["act"]).sum(-1)
@@ -44,6 +45,9 @@ def policy_loss(
         surr_cost = (ratio * batch["cadv"]).mean()
     entropy = dist.entropy().sum(-1).mean()
     objective = (surr_adv + cfg.ent_reg * entropy - penalty * surr_cost) / (1.0 + penalty)
+    if cfg.mean_penalty:
+        excess = torch.relu(dist.mean.abs() - cfg.mean_limit).pow(2).sum(-1).mean()
+        objective = objective - cfg.mean_penalty * excess
     with torch.no_grad():
         kl = (batch["logp"] - logp).mean()
         info = {

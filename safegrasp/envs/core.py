@@ -22,7 +22,7 @@ import numpy as np
 
 from safegrasp.envs import observation as obs_lib
 from safegrasp.envs.config import EnvConfig
-from safegrasp.envs.phases import Coordinator
+from safegrasp.envs.phases import Coordinator, in_release_zone
 from safegrasp.envs.rewards import (
     ContactMemory,
     StepSignals,
@@ -30,14 +30,7 @@ from safegrasp.envs.rewards import (
     phase_reward_terms,
     reward_terms,
 )
-from safegrasp.envs.starts import (
-    HOLD_LIFT,
-    ee_start,
-    pick_up,
-    route_spot,
-    shelf_spot,
-    start_kind,
-)
+from safegrasp.envs.starts import ee_start, object_spot, pick_up, start_kind
 from safegrasp.grasp import (
     AdaptiveGripper,
     GripValidator,
@@ -55,12 +48,6 @@ from safegrasp.sim.scene import build_cabinet, build_obstacle, build_table
 
 NEAR_GRASP = 0.03
 """Within this distance (m) of the grasp point the phase is "grasp"."""
-OVER_GOAL = 0.03
-"""Within this horizontal distance (m) of the place goal the phase is "release"
-(``EnvConfig.release_zone`` ``goal``)."""
-SHELF_MARGIN = 0.01
-"""With ``release_zone`` ``shelf``: how far (m) the held object's footprint must be
-inside the shelf's walls for the phase to be "release"."""
 FAULT_POSITION = 3.0
 """A body farther than this from the origin (m) means the simulation blew up."""
 REST_SPEED = 0.05
@@ -138,12 +125,8 @@ class SafeGraspEnv(gym.Env):
             lay.obstacle_range
         )
         self.obstacle_center = np.array([obs_xy[0], obs_xy[1], lay.obstacle_size[2] / 2])
-        kind, base, lift = start_kind(self.config, rng), 0.0, HOLD_LIFT
-        if kind == "shelf":
-            obj_xy, lift = shelf_spot(self.config, rng)
-            base = lay.shelf_height
-        elif kind == "route":
-            obj_xy, lift = route_spot(rng)
+        kind = start_kind(self.config, rng)
+        obj_xy, base, lift = object_spot(kind, self.config, rng, obj_xy)
         self._build_props(obj_xy, obj_yaw, obs_xy, base)
         self.geom = self._geometry()
         self.object_start = self.geom.center[:2].copy()
@@ -364,16 +347,8 @@ class SafeGraspEnv(gym.Env):
     # ------------------------------------------------------------ observation
     def _update_phase(self, ee: np.ndarray, success: bool) -> None:
         near = np.linalg.norm(ee - self._grasp_target()) <= NEAR_GRASP
-        self.coordinator.update(bool(near), self.grasped, self._over_goal(), success)
-
-    def _over_goal(self) -> bool:
-        """The object is where the release begins (``EnvConfig.release_zone``)."""
-        xy = self.geom.center[:2]
-        if self.config.release_zone == "goal":
-            return bool(np.linalg.norm(xy - self.goal[:2]) <= OVER_GOAL)
-        lay = self.config.layout  # the goal is the shelf's centre
-        half = np.array(lay.cabinet_inner) / 2 - SHELF_MARGIN - max(self.geom.extents[:2]) / 2
-        return bool(np.all(np.abs(xy - np.array(lay.cabinet_center)) <= np.maximum(half, 0.0)))
+        over = in_release_zone(self.config, self.geom.center[:2], max(self.geom.extents[:2]))
+        self.coordinator.update(bool(near), self.grasped, over, success)
 
     def _observe(self) -> np.ndarray:
         ee, center = self.panda.ee_position(), self.geom.center

@@ -15,6 +15,8 @@ from __future__ import annotations
 
 from collections import deque
 
+import numpy as np
+
 PHASES = ("approach", "grasp", "lift", "carry", "release")
 """Phase names; the observation holds the index."""
 TASK_PHASES: dict[str, tuple[str, ...]] = {
@@ -23,6 +25,26 @@ TASK_PHASES: dict[str, tuple[str, ...]] = {
     "place": PHASES,
 }
 """The phases each task can be in (a hierarchical policy has one network per phase)."""
+
+
+OVER_GOAL = 0.03
+"""Within this horizontal distance (m) of the place goal the phase is "release"
+(``EnvConfig.release_zone`` ``goal``)."""
+SHELF_MARGIN = 0.01
+"""With ``release_zone`` ``shelf``: how far (m) the held object's footprint must be
+inside the shelf's walls for the phase to be "release"."""
+
+
+def in_release_zone(config, xy: np.ndarray, size: float) -> bool:
+    """Whether an object centred at ``xy`` (m), ``size`` m across horizontally at
+    most, is where Place's release begins (``config.release_zone`` of an
+    :class:`~safegrasp.envs.config.EnvConfig`; the goal is the shelf's centre)."""
+    lay = config.layout
+    centre = np.asarray(xy, dtype=float) - np.array(lay.cabinet_center)
+    if config.release_zone == "goal":
+        return bool(np.linalg.norm(centre) <= OVER_GOAL)
+    half = np.array(lay.cabinet_inner) / 2 - SHELF_MARGIN - size / 2
+    return bool(np.all(np.abs(centre) <= np.maximum(half, 0.0)))
 
 
 STALL_PROGRESS = 0.005

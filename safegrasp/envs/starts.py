@@ -89,6 +89,20 @@ def route_spot(rng: np.random.Generator) -> tuple[np.ndarray, float]:
     return np.array([rng.uniform(*x), rng.uniform(*y)]), float(rng.uniform(*ROUTE_LIFT))
 
 
+def object_spot(
+    kind: str, config: EnvConfig, rng: np.random.Generator, layout_xy: np.ndarray
+) -> tuple[np.ndarray, float, float]:
+    """Where a start of ``kind`` stands the object (x, y), the height of what it stands
+    on, and how far a held start lifts it (m); ``layout_xy`` is the layout's draw."""
+    if kind == "shelf":
+        xy, lift = shelf_spot(config, rng)
+        return xy, config.layout.shelf_height, lift
+    if kind == "route":
+        xy, lift = route_spot(rng)
+        return xy, 0.0, lift
+    return layout_xy, 0.0, HOLD_LIFT
+
+
 def ee_start(
     kind: str, config: EnvConfig, grasp_target: np.ndarray, rng: np.random.Generator
 ) -> np.ndarray:

@@ -13,6 +13,16 @@ per episode.
     python benchmarks/hierarchy.py [--tasks lift place] [--seeds 3] [--steps 200000]
         [--config FILE]   (base TrainConfig, e.g. configs/lift_curriculum.toml; the task,
                            policy, seed, budget, full observation and normalisation are set here)
+        [--lift-config FILE] [--place-config FILE]   (per task, instead of --config)
+        [--reuse FILE]    (hierarchical Place starts from the same seed's run of FILE,
+                           <out>/pick-<policy>-s<seed>, trained first if missing, its
+                           approach and grasp frozen: TrainConfig.init_from, freeze_reused)
+        [--reuse-policy flat|hierarchical]   (that pick run's policy; default hierarchical)
+
+Session 9's table (README, "Place by skill reuse"):
+
+    python benchmarks/hierarchy.py --lift-config configs/lift_hold.toml \
+        --place-config configs/place_reuse.toml --reuse configs/pick_place.toml
 """
 
 from __future__ import annotations
@@ -44,12 +54,12 @@ def steps_to(rows: list[dict], level: float = 0.9, window: int = WINDOW) -> int 
     return None
 
 
-def run_one(
-    base: TrainConfig, task: str, policy: str, seed: int, steps: int, out: Path, episodes: int
-) -> dict:
-    cfg = replace(
+def config(base: TrainConfig, task: str, policy: str, seed: int, steps: int, out: Path):
+    """The run of ``task`` / ``policy`` / ``seed`` on ``base``, in ``out`` (``task``
+    "pick": the reuse source, on ``base``'s own env)."""
+    return replace(
         base,
-        env=ENV_OF[task],
+        env=ENV_OF.get(task, base.env),
         obs_mode="full",
         normalize_obs=True,
         policy=policy,
@@ -57,6 +67,30 @@ def run_one(
         epochs=steps // 1000,
         run_dir=str(out / f"{task}-{policy}-s{seed}"),
     )
+
+
+def run_one(
+    bases: dict[str, TrainConfig],
+    task: str,
+    policy: str,
+    seed: int,
+    steps: int,
+    out: Path,
+    episodes: int,
+    reuse: str = "",
+) -> dict:
+    """One run's row; ``reuse`` (flat or hierarchical), for hierarchical Place: start
+    from the same seed's pick run of that policy (``bases["pick"]``), frozen."""
+    cfg = config(bases[task], task, policy, seed, steps, out)
+    if reuse and task == "place" and policy == "hierarchical":
+        pick = config(bases["pick"], "pick", reuse, seed, steps, out)
+        source = ensure_run(pick, [pick.object], episodes, eval_seed=10_000, progress=False)
+        cfg = replace(
+            cfg,
+            init_from=str(source),
+            freeze_reused=True,
+            run_dir=str(out / f"place-hierarchical-on-{reuse}-pick-s{seed}"),
+        )
     run = ensure_run(cfg, [cfg.object], episodes, eval_seed=10_000, progress=False)
     rows = read_csv(run / "progress.csv")
     ev = json.loads((run / "eval.json").read_text())["objects"][cfg.object]
@@ -111,16 +145,37 @@ def main() -> None:
     ap.add_argument("--episodes", type=int, default=40, help="evaluation episodes per run")
     ap.add_argument("--out", type=Path, default=Path("runs/hierarchy"))
     ap.add_argument("--config", default="", help="base TrainConfig file (default: paper's)")
+    ap.add_argument("--lift-config", default="", help="Lift's TrainConfig file (default: --config)")
+    ap.add_argument("--place-config", default="", help="Place's (default: --config)")
+    ap.add_argument("--reuse", default="", help="hierarchical Place reuses this config's pick")
+    ap.add_argument(
+        "--reuse-policy",
+        default="hierarchical",
+        choices=["flat", "hierarchical"],
+        help="the pick runs' policy (a flat one starts each of the phases it covers)",
+    )
     args = ap.parse_args()
-    base = TrainConfig.from_file(args.config) if args.config else TrainConfig()
+
+    def load(path: str) -> TrainConfig:
+        return TrainConfig.from_file(path) if path else TrainConfig()
+
+    bases = {"lift": load(args.lift_config or args.config)}
+    bases["place"] = load(args.place_config or args.config)
+    if args.reuse:
+        bases["pick"] = load(args.reuse)
+    runs = [(task, policy) for task in args.tasks for policy in args.policies]
+    reuse = args.reuse_policy if args.reuse else ""
+    if reuse and ("place", "hierarchical") in runs:  # the source's own row first
+        runs.insert(runs.index(("place", "hierarchical")), ("pick", reuse))
     results = {}
-    for task in args.tasks:
-        for policy in args.policies:
-            results[task, policy] = [
-                run_one(base, task, policy, s, args.steps, args.out, args.episodes)
-                for s in range(args.start_seed, args.start_seed + args.seeds)
-            ]
-            print(f"{task} {policy}: {json.dumps(results[task, policy])}", flush=True)
+    for task, policy in runs:
+        reused = reuse and task == "place" and policy == "hierarchical"
+        label = f"{policy}, {reuse} pick reused, frozen" if reused else policy
+        results[task, label] = [
+            run_one(bases, task, policy, s, args.steps, args.out, args.episodes, reuse)
+            for s in range(args.start_seed, args.start_seed + args.seeds)
+        ]
+        print(f"{task} {label}: {json.dumps(results[task, label])}", flush=True)
     text = table(results)
     print(text)
     if args.start_seed == 0:  # the table of a partial process is printed only

@@ -70,6 +70,12 @@ class TrainConfig:
     release_zone: str = "goal"
     """Place: where the hierarchy's release phase begins (``EnvConfig.release_zone``:
     ``goal``, within 3 cm of the shelf's centre, or ``shelf``, anywhere over it)."""
+    goal_after_grip: bool = False
+    """The env's ``EnvConfig.goal_after_grip``: the goal offsets read 0 until the grip is
+    validated (in training and evaluation alike)."""
+    layout: str = ""
+    """The scene (``safegrasp.envs.config.LAYOUTS``: ``lift`` or ``place``); empty: the
+    task's own. ``--layout place`` on Lift learns Place's pick, for reuse."""
     start_near: float = 0.0
     """Training envs only: probability of starting an episode with the gripper just
     above the object (``EnvConfig.start_near``); evaluation always starts at the
@@ -88,10 +94,17 @@ class TrainConfig:
     """If set, ``start_near`` changes linearly over the epochs from ``start_near`` (first
     epoch) to this (last epoch): a curriculum that ends at the evaluation's start."""
     init_from: str = ""
-    """Skill reuse, hierarchical policies: a run directory (another hierarchical run,
-    e.g. of Lift) whose networks of the phases both tasks have (approach, grasp, ...)
-    and observation normaliser start this run's; those phases then train on as the
-    others do. Empty: every network starts fresh."""
+    """Skill reuse, hierarchical policies: a run directory (e.g. of Lift) whose networks
+    of the phases both tasks have (approach, grasp, ...; a flat run's one network for
+    each of them) and observation normaliser start this run's; those phases then
+    train on as the others do (see ``freeze_reused``). Empty: every network starts fresh."""
+    freeze_reused: bool = False
+    """With ``init_from``: the reused phases' policies stay as that run learned them
+    (the update leaves them; their critics still learn), and their observations are
+    scaled by that run's normaliser, never updated, so they act on the inputs they
+    were trained on (``RunningNormalizer.fix_rows``); the other phases' statistics
+    run on. Only the phases the source task lacks (Place's carry and release) learn
+    their policies."""
 
     def __post_init__(self) -> None:
         if self.algo not in ALGOS:
@@ -121,22 +134,34 @@ class TrainConfig:
                 f"init_from={self.init_from!r} reuses phase networks: it needs "
                 f"policy='hierarchical', got {self.policy!r}"
             )
+        if self.freeze_reused and not self.init_from:
+            raise ValueError("freeze_reused=True freezes reused phases: it needs init_from")
         if self.env.startswith("safegrasp/"):
             from safegrasp.envs import EnvConfig, task_of
 
-            EnvConfig.from_kwargs(  # validates object, obs_mode and the options now
-                task=task_of(self.env),
-                object=self.object,
-                obs_mode=self.obs_mode,
-                grasp_mechanics=tuple(self.grasp_mechanics),
-                guard_descent=self.guard_descent,
-                retry_stall=self.retry_stall,
-                release_zone=self.release_zone,
-                **self.starts(),
-            )
+            # validates object, obs_mode and the options now
+            EnvConfig.from_kwargs(task=task_of(self.env), **self.env_options(), **self.starts())
             if self.start_near_end is not None:
                 end = {**self.starts(), "start_near": self.start_near_end}
                 EnvConfig.from_kwargs(task=task_of(self.env), **end)
+
+    def env_options(self) -> dict:
+        """The safegrasp env options (``EnvConfig`` fields) of this run, but the start
+        curricula (:meth:`starts`, training envs only)."""
+        from safegrasp.envs.config import LAYOUTS
+
+        if self.layout and self.layout not in LAYOUTS:
+            raise ValueError(f"layout={self.layout!r}; allowed: '' (the task's), {list(LAYOUTS)}")
+        return {
+            "object": self.object,
+            "obs_mode": self.obs_mode,
+            "grasp_mechanics": tuple(self.grasp_mechanics),
+            "guard_descent": self.guard_descent,
+            "retry_stall": self.retry_stall,
+            "release_zone": self.release_zone,
+            "goal_after_grip": self.goal_after_grip,
+            **({"layout": LAYOUTS[self.layout]} if self.layout else {}),
+        }
 
     def starts(self) -> dict[str, float]:
         """The training envs' start curricula (``EnvConfig.start_*``) at the first epoch."""

@@ -2,13 +2,16 @@
 
 A phase that two tasks share (approach and grasp: Lift and Place) is the same
 skill, with the same observation layout, so a Place run can begin with the
-networks a Lift run learned for it (``TrainConfig.init_from``).
+networks a Lift run learned for it (``TrainConfig.init_from``): a hierarchical
+run's phase networks, or a flat run's one network for each of those phases.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 from typing import TYPE_CHECKING
+
+import torch
 
 from safegrasp.checkpoint import load_checkpoint
 from safegrasp.config import CHECKPOINT, TrainConfig
@@ -17,6 +20,42 @@ from safegrasp.envs.phases import PHASES, TASK_PHASES
 
 if TYPE_CHECKING:
     from safegrasp.algos import PPOLagrangian, RunningNormalizer
+
+
+def shared_phases(source: TrainConfig, cfg: TrainConfig) -> list[str]:
+    """The phases of ``source``'s task that ``cfg``'s task has too."""
+    mine = TASK_PHASES[task_of(cfg.env)]
+    return [p for p in TASK_PHASES[task_of(source.env)] if p in mine]
+
+
+def freeze_reused(
+    cfg: TrainConfig, learner: PPOLagrangian, norm: RunningNormalizer | None
+) -> list[str]:
+    """Freeze the policies of the phases run ``cfg.init_from`` gave this run, and the
+    scaling of their inputs (:attr:`TrainConfig.freeze_reused`); returns the phases."""
+    state = load_checkpoint(Path(cfg.init_from) / CHECKPOINT)
+    shared = shared_phases(TrainConfig.from_dict(state["config"]), cfg)
+    learner.freeze_experts([PHASES.index(p) for p in shared])
+    if norm is not None:
+        norm.fix_rows(cfg.experts[1], [PHASES.index(p) for p in shared], state["obs_norm"])
+    return shared
+
+
+def raw_column(nets: dict, obs_norm: dict, columns: list[int]) -> dict:
+    """A flat run's networks (``state_dict``) rewritten to take ``columns`` raw: the
+    hierarchical run's normaliser passes the phase entry through unscaled, the flat
+    run's scaled it, so that scaling moves into each network's first layer (exact
+    while the scaled value is inside the normaliser's clip)."""
+    nets = dict(nets)
+    mean = obs_norm["mean"].to(torch.float32)
+    std = torch.sqrt(obs_norm["var"].to(torch.float32) + 1e-8)
+    for prefix in ("pi.mu", "v", "vc"):
+        w, b = nets[f"{prefix}.0.weight"].clone(), nets[f"{prefix}.0.bias"].clone()
+        for c in columns:
+            b -= w[:, c] * mean[c] / std[c]
+            w[:, c] /= std[c]
+        nets[f"{prefix}.0.weight"], nets[f"{prefix}.0.bias"] = w, b
+    return nets
 
 
 def reuse_phases(
@@ -31,10 +70,6 @@ def reuse_phases(
     source = Path(cfg.init_from)
     state = load_checkpoint(source / CHECKPOINT)
     theirs = TrainConfig.from_dict(state["config"])
-    if theirs.policy != "hierarchical":
-        raise ValueError(
-            f"init_from={str(source)!r} is a {theirs.policy} run; it must be hierarchical"
-        )
     if (int(state["obs_dim"]), int(state["act_dim"])) != (obs_dim, act_dim):
         raise ValueError(
             f"init_from={str(source)!r} has observation/action sizes "
@@ -45,8 +80,11 @@ def reuse_phases(
             f"init_from={str(source)!r} has normalize_obs={theirs.normalize_obs}, this run "
             f"{cfg.normalize_obs}: the networks would see differently scaled inputs"
         )
-    shared = [p for p in TASK_PHASES[task_of(theirs.env)] if p in TASK_PHASES[task_of(cfg.env)]]
-    learner.ac.load_experts(state["learner"]["ac"], [PHASES.index(p) for p in shared])
+    shared = shared_phases(theirs, cfg)
+    nets = state["learner"]["ac"]
+    if theirs.policy == "flat" and norm is not None:
+        nets = raw_column(nets, state["obs_norm"], norm.passthrough)
+    learner.ac.load_experts(nets, [PHASES.index(p) for p in shared])
     if norm is not None:
         norm.load_state_dict(state["obs_norm"])
     return shared

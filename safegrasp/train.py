@@ -25,7 +25,7 @@ from safegrasp.algos import PPOLagrangian, RolloutBuffer, RunningNormalizer
 from safegrasp.checkpoint import CheckpointError, load_checkpoint, save_checkpoint, write_json
 from safegrasp.config import CHECKPOINT, FINAL, POLICIES, TrainConfig
 from safegrasp.logger import EpochLogger
-from safegrasp.reuse import reuse_phases
+from safegrasp.reuse import freeze_reused, reuse_phases
 from safegrasp.rollout import collect_epoch
 
 
@@ -37,14 +37,9 @@ def make_env(
     kwargs: dict = {"max_episode_steps": cfg.max_ep_len}
     if cfg.env.startswith("safegrasp/"):
         kwargs.update(
-            object=cfg.object,
-            obs_mode=cfg.obs_mode,
-            grasp_mechanics=tuple(cfg.grasp_mechanics),
+            **cfg.env_options(),
             phase_rewards=cfg.policy == "hierarchical",
             reward=cfg.reward,
-            guard_descent=cfg.guard_descent,
-            retry_stall=cfg.retry_stall,
-            release_zone=cfg.release_zone,
             **(cfg.starts() if training else {}),
         )
         kwargs.update(overrides)
@@ -105,6 +100,8 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
             norm.load_state_dict(state["obs_norm"])
         torch.set_rng_state(state["torch_rng"])
         totals = dict(state["totals"])
+    if cfg.freeze_reused:  # on a resumed run too: the freeze is not in the checkpoint
+        freeze_reused(cfg, learner, norm)
     logger = EpochLogger(run_dir, start_epoch, tensorboard=cfg.tensorboard)
     T, N = cfg.steps_per_epoch // cfg.num_envs, cfg.num_envs
     buf = RolloutBuffer(T, N, obs_dim, act_dim)

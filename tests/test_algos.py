@@ -234,6 +234,24 @@ def test_normaliser_passes_the_selector_entry_through():
     assert z[0, 0] == pytest.approx(0.0, abs=1e-3) and z[0, 1] == 2.0
 
 
+def test_fixed_rows_keep_their_own_statistics_through_a_checkpoint():
+    from safegrasp.algos import RunningNormalizer
+
+    source = RunningNormalizer(2, passthrough=(1,))
+    source.update(np.array([[0.0, 0.0], [2.0, 1.0]]))  # mean 1, var 1
+    norm = RunningNormalizer(2, passthrough=(1,))
+    norm.load_state_dict(source.state_dict())
+    norm.fix_rows(1, [0], source.state_dict())
+    norm.update(np.array([[10.0, 2.0], [30.0, 2.0]]))  # only the running statistics move
+    z = norm(np.array([[3.0, 0.0], [3.0, 2.0]]))
+    assert z[0, 0] == pytest.approx(2.0, abs=1e-3)  # row of value 0: (3 - 1) / 1
+    running = (3.0 - norm.mean[0]) / np.sqrt(norm.var[0] + 1e-8)
+    assert z[1, 0] == pytest.approx(running, abs=1e-3) and running < 0  # the others: running
+    again = RunningNormalizer(2, passthrough=(1,))
+    again.load_state_dict(norm.state_dict())
+    assert np.array_equal(again(np.array([[3.0, 0.0], [3.0, 2.0]])), z)
+
+
 def test_the_initial_log_std_can_differ_per_action_dimension():
     cfg = PPOConfig(log_std_init=-1.0, log_std_init_dims=(-1.0, -1.0, 0.0))
     ac = ActorCritic(3, 3, (8,), cfg.initial_log_std)

@@ -382,3 +382,33 @@ def test_the_guarded_descent_keeps_the_open_fingers_off_and_beside_the_object():
     assert np.linalg.norm(u.panda.ee_position() - u._grasp_target()) < 0.01
     with pytest.raises(ValueError, match="guard_descent=0.5"):
         make(guard_descent=0.5)
+
+
+def test_the_goal_after_grip_hides_the_goal_until_the_grip_is_validated():
+    from safegrasp.envs.observation import index
+
+    goal = [index("full")[f"goal_offset_{a}"] for a in "xyz"]
+    for task in ("lift", "place"):
+        env_id = f"safegrasp/Panda{task.title()}-v0"
+        shown, _ = make(env_id, obs_mode="full").reset(seed=0)
+        hidden, _ = make(env_id, obs_mode="full", goal_after_grip=True).reset(seed=0)
+        assert np.abs(shown[goal]).max() > 0.05 and not hidden[goal].any()
+        assert np.array_equal(np.delete(shown, goal), np.delete(hidden, goal))
+        held, _ = make(env_id, obs_mode="full", goal_after_grip=True, start_holding=1.0).reset(
+            seed=0
+        )
+        assert np.abs(held[goal]).max() > 0.05  # held: the goal is shown
+
+
+def test_lift_trains_in_the_place_layout_without_the_cabinet():
+    from safegrasp.envs.config import PLACE_LAYOUT
+    from safegrasp.train import TrainConfig, make_env
+
+    env = make_env(TrainConfig(layout="place"))
+    env.reset(seed=0)
+    u = env.unwrapped
+    assert u.config.layout == PLACE_LAYOUT and u.config.task == "lift"
+    assert "cabinet" not in u.world.bodies
+    assert np.allclose(u.obstacle_center[:2], PLACE_LAYOUT.obstacle_center, atol=0.021)
+    with pytest.raises(ValueError, match=r"layout='shelf'; allowed: '' \(the task's\)"):
+        TrainConfig(layout="shelf")

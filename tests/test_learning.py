@@ -153,10 +153,40 @@ def test_a_hierarchical_run_saves_loads_and_resumes_like_a_flat_one(tmp_path):
     assert len(run_episodes(policy, cfg, "cube", episodes=1, seed=0)) == 1
 
 
+def test_raw_column_moves_a_scaled_entry_into_the_first_layer():
+    import torch
+
+    from safegrasp.algos import RunningNormalizer
+    from safegrasp.algos.networks import ActorCritic
+    from safegrasp.reuse import raw_column
+
+    torch.manual_seed(0)
+    ac, dim = ActorCritic(5, 2, (8,), -1.0), 5
+    norm = RunningNormalizer(dim)
+    norm.update(np.random.default_rng(0).normal([0, 1, 2, 0.5, 3], [1, 2, 0.5, 0.7, 1], (500, 5)))
+    folded = ActorCritic(5, 2, (8,), -1.0)
+    folded.load_state_dict(raw_column(ac.state_dict(), norm.state_dict(), [3]))
+    raw = RunningNormalizer(dim, passthrough=(3,))
+    raw.load_state_dict(norm.state_dict())
+    x = np.random.default_rng(1).normal(0.5, 1.0, (4, dim))
+    with torch.no_grad():
+        for net in ("v", "vc"):
+            a = getattr(ac, net)(torch.as_tensor(norm(x)))
+            b = getattr(folded, net)(torch.as_tensor(raw(x)))
+            assert torch.allclose(a, b, atol=1e-5)
+        assert torch.allclose(
+            ac.pi.mu(torch.as_tensor(norm(x))), folded.pi.mu(torch.as_tensor(raw(x))), atol=1e-5
+        )
+        scaled = ac.v(torch.as_tensor(norm(x)))
+        assert not torch.allclose(
+            ac.v(torch.as_tensor(raw(x))), scaled, atol=1e-3
+        )  # the fold matters
+
+
 def test_a_place_run_reuses_the_phase_networks_of_a_lift_run(tmp_path):
     import torch
 
-    from safegrasp.algos import PPOLagrangian
+    from safegrasp.algos import PPOLagrangian, RunningNormalizer
     from safegrasp.checkpoint import load_checkpoint
     from safegrasp.reuse import reuse_phases
 
@@ -190,10 +220,45 @@ def test_a_place_run_reuses_the_phase_networks_of_a_lift_run(tmp_path):
     assert torch.equal(mine["pi.log_std"][:3], theirs["pi.log_std"])
     assert torch.equal(mine["pi.log_std"][3:], fresh["pi.log_std"][3:])
     assert np.array_equal(norm.mean, lift["obs_norm"]["mean"])
-    train(place, progress=False)  # and the run starts from them
+    train(place, progress=False)  # and the run starts from them, and trains them on
+    key = "pi.mu.members.0.0.weight"  # the approach: every episode begins in it
+    assert not torch.equal(
+        load_checkpoint(tmp_path / "place" / "final.pt")["actor"][key[3:]], theirs[key]
+    )
+    frozen = replace(place, run_dir=str(tmp_path / "frozen"), freeze_reused=True, epochs=2)
+    train(frozen, progress=False)
+    train(replace(frozen, epochs=3), resume=True, progress=False)  # frozen when resumed too
+    end = load_checkpoint(tmp_path / "frozen" / "checkpoint.pt")
+    assert int(end["epoch"]) == 3
+    for k in (0, 1, 2):
+        assert torch.equal(
+            end["learner"]["ac"][f"pi.mu.members.{k}.2.bias"], theirs[f"pi.mu.members.{k}.2.bias"]
+        )
+    assert torch.equal(end["learner"]["ac"]["pi.log_std"][:3], theirs["pi.log_std"])
+    fixed = end["obs_norm"]["fixed"]  # the frozen phases' inputs: scaled as in Lift
+    assert torch.equal(fixed["mean"], lift["obs_norm"]["mean"]) and fixed["values"] == [0, 1, 2]
+    assert not torch.equal(end["obs_norm"]["mean"], lift["obs_norm"]["mean"])  # the rest run on
+    with pytest.raises(ValueError, match="it needs init_from"):
+        replace(frozen, init_from="")
     train(_lift_config(tmp_path / "flat", 1, policy="flat"), progress=False)
-    with pytest.raises(ValueError, match="flat run; it must be hierarchical"):
-        train(replace(place, run_dir=str(tmp_path / "p2"), init_from=str(tmp_path / "flat")))
+    flat = load_checkpoint(tmp_path / "flat" / "checkpoint.pt")
+    from_flat = replace(place, init_from=str(tmp_path / "flat"))
+    learner = PPOLagrangian(flat["obs_dim"], flat["act_dim"], "cppo", place.ppo, *place.experts)
+    norm = place.normalizer(flat["obs_dim"])
+    reuse_phases(from_flat, learner, norm, flat["obs_dim"], flat["act_dim"])
+    flat_learner = PPOLagrangian(flat["obs_dim"], flat["act_dim"], "cppo", place.ppo)
+    flat_learner.ac.load_state_dict(flat["learner"]["ac"])
+    flat_norm = RunningNormalizer(flat["obs_dim"])  # the flat run's: scales the phase too
+    flat_norm.load_state_dict(flat["obs_norm"])
+    obs = np.random.default_rng(0).uniform(-0.3, 0.3, (3, flat["obs_dim"]))
+    obs[:, place.experts[1]] = 0  # one epoch saw only the approach: inside the clip
+    with torch.no_grad():  # each shared phase acts and values as the flat run did
+        for k in (0, 1, 2):
+            o = torch.as_tensor(norm(obs))
+            want = flat_learner.ac.pi.mu(torch.as_tensor(flat_norm(obs)))
+            assert torch.allclose(learner.ac.pi.mu.members[k](o), want, atol=1e-5)
+            want = flat_learner.ac.vc(torch.as_tensor(flat_norm(obs)))
+            assert torch.allclose(learner.ac.vc.members[k](o), want, atol=1e-5)
     with pytest.raises(ValueError, match="needs policy='hierarchical'"):
         replace(place, policy="flat")
 

@@ -152,17 +152,15 @@ class ActorCritic(nn.Module):
 
     def load_experts(self, state: dict[str, torch.Tensor], experts: Sequence[int]) -> None:
         """Copy the actor, critic and cost critic of each of ``experts`` from ``state``
-        (another expert :class:`ActorCritic`'s ``state_dict``, same layer sizes); the
-        other experts keep their weights. Skill reuse: one task's trained phases start
-        another task's."""
+        (another :class:`ActorCritic`'s ``state_dict``, same layer sizes: an expert one,
+        whose expert ``k`` starts this one's, or a flat one, which starts each of them);
+        the other experts keep their weights. Skill reuse: one task's trained phases
+        start another task's."""
         own = self.state_dict()
-        if (
-            "pi.log_std" not in state
-            or state["pi.log_std"].dim() != 2
-            or own["pi.log_std"].dim() != 2
-        ):
-            raise ValueError("load_experts needs expert networks on both sides (experts > 1)")
-        have = state["pi.log_std"].shape[0]
+        if "pi.log_std" not in state or own["pi.log_std"].dim() != 2:
+            raise ValueError("load_experts needs expert networks here (experts > 1)")
+        flat = state["pi.log_std"].dim() == 1
+        have = own["pi.log_std"].shape[0] if flat else state["pi.log_std"].shape[0]
         bad = [k for k in experts if not 0 <= k < min(have, own["pi.log_std"].shape[0])]
         if bad:
             raise ValueError(
@@ -170,13 +168,14 @@ class ActorCritic(nn.Module):
             )
         new = {**own, "pi.log_std": own["pi.log_std"].clone()}
         for k in experts:
-            new["pi.log_std"][k] = state["pi.log_std"][k]
+            new["pi.log_std"][k] = state["pi.log_std"] if flat else state["pi.log_std"][k]
             for prefix in ("pi.mu", "v", "vc"):
                 head = f"{prefix}.members.{k}."
                 for key in (key for key in own if key.startswith(head)):
-                    if key not in state or state[key].shape != own[key].shape:
+                    theirs = f"{prefix}.{key[len(head) :]}" if flat else key
+                    if theirs not in state or state[theirs].shape != own[key].shape:
                         raise ValueError(f"{key}: the networks' layer sizes differ")
-                    new[key] = state[key]
+                    new[key] = state[theirs]
         self.load_state_dict(new)
 
     @torch.no_grad()

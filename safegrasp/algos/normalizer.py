@@ -25,9 +25,23 @@ class RunningNormalizer:
         self.count = 1e-4
         self.clip, self.eps = clip, eps
         self.passthrough = list(passthrough)
+        self.fixed: dict | None = None
+        """Set by :meth:`fix_rows`: rows it names are scaled by statistics of their own."""
+
+    def fix_rows(self, column: int, values: list[int], state: dict) -> None:
+        """Scale every row whose entry ``column`` (rounded) is one of ``values`` with the
+        statistics of ``state`` (another normaliser's ``state_dict``), never updated:
+        frozen networks reused from another run (those rows) see their inputs as they
+        were trained, while the others' statistics run on."""
+        self.fixed = {
+            "column": int(column),
+            "values": [int(v) for v in values],
+            "mean": state["mean"].numpy().astype(np.float64),
+            "var": state["var"].numpy().astype(np.float64),
+        }
 
     def update(self, batch: np.ndarray) -> None:
-        """Fold a batch (n, dim) into the statistics."""
+        """Fold a batch (n, dim) into the (running) statistics."""
         x = np.asarray(batch, dtype=np.float64).reshape(-1, self.mean.size)
         n = x.shape[0]
         delta = x.mean(0) - self.mean
@@ -39,22 +53,42 @@ class RunningNormalizer:
 
     def __call__(self, obs: np.ndarray) -> np.ndarray:
         x = np.asarray(obs, dtype=np.float64)
-        z = np.clip((x - self.mean) / np.sqrt(self.var + self.eps), -self.clip, self.clip)
-        z[..., self.passthrough] = x[..., self.passthrough]
+        z = self._scale(x, self.mean, self.var)
+        if self.fixed is not None:
+            f = self.fixed
+            rows = np.isin(np.round(x[..., f["column"]]), f["values"])
+            if rows.any():
+                z[rows] = self._scale(x, f["mean"], f["var"])[rows]
         return z.astype(np.float32)
 
+    def _scale(self, x: np.ndarray, mean: np.ndarray, var: np.ndarray) -> np.ndarray:
+        z = np.clip((x - mean) / np.sqrt(var + self.eps), -self.clip, self.clip)
+        z[..., self.passthrough] = x[..., self.passthrough]
+        return z
+
     def state_dict(self) -> dict:
-        return {
+        state = {
             "mean": torch.as_tensor(self.mean),
             "var": torch.as_tensor(self.var),
             "count": float(self.count),
             "clip": self.clip,
         }
+        if self.fixed is not None:
+            state["fixed"] = {
+                **self.fixed,
+                "mean": torch.as_tensor(self.fixed["mean"]),
+                "var": torch.as_tensor(self.fixed["var"]),
+            }
+        return state
 
     def load_state_dict(self, state: dict) -> None:
         self.mean = state["mean"].numpy().astype(np.float64)
         self.var = state["var"].numpy().astype(np.float64)
         self.count, self.clip = float(state["count"]), float(state["clip"])
+        self.fixed = None
+        if "fixed" in state:
+            f = state["fixed"]
+            self.fix_rows(f["column"], f["values"], f)
 
 
 class NormalizedActor(nn.Module):

@@ -102,6 +102,18 @@ class PPOLagrangian:
         self.vf_opt = torch.optim.Adam(critics, lr=self.cfg.vf_lr)
         self.cost_history: deque[float] = deque(maxlen=self.cfg.cost_window)
 
+    def freeze_experts(self, experts: list[int]) -> None:
+        """Keep the policy of each of ``experts`` (their mean networks and log stds) as it
+        is: the update no longer changes them; their critics still learn."""
+        pi = self.ac.pi
+        if not hasattr(pi.mu, "members"):
+            raise ValueError("freeze_experts needs expert networks (experts > 1)")
+        mask = torch.ones_like(pi.log_std)
+        for k in experts:
+            pi.mu.members[k].requires_grad_(False)
+            mask[k] = 0.0
+        pi.log_std.register_hook(lambda grad: grad * mask)
+
     @property
     def penalty(self) -> float:
         return float(self.multiplier.penalty)

@@ -76,6 +76,9 @@ PLACE_LAYOUT = Layout(
     obstacle_size=(0.12, 0.03, 0.15),
 )
 """In the place task the obstacle stands between the object and the cabinet."""
+LAYOUTS = {"lift": LIFT_LAYOUT, "place": PLACE_LAYOUT}
+"""The layouts by name (``TrainConfig.layout``): a task can be trained in another's
+scene (Lift in Place's: the pick of Place, without the cabinet)."""
 
 
 @dataclass(frozen=True)
@@ -234,6 +237,11 @@ class EnvConfig:
     over ``goal``: within ``OVER_GOAL`` (3 cm) of the shelf's centre; or ``shelf``:
     anywhere over the shelf at least ``SHELF_MARGIN`` (1 cm) plus the object's
     horizontal half-size inside its walls, where letting go places it."""
+    goal_after_grip: bool = False
+    """The goal offsets of the full observation (``goal_offset_*``) read 0 while the
+    grip is not validated: the approach and the grasp then see nothing of where the object
+    is to go, so a pick learned on one task's goal works unchanged on another's
+    (frozen skill reuse, ``TrainConfig.freeze_reused``). False: always shown."""
     phase_rewards: bool = False
     """Reward only the terms of the phase that acted (hierarchical training; see
     :data:`safegrasp.envs.rewards.PHASE_TERMS`); False: the paper's flat sum."""

@@ -354,6 +354,7 @@ class SafeGraspEnv(gym.Env):
         ee, center = self.panda.ee_position(), self.geom.center
         vec = [*ee, *center, self.panda.opening(), float(self.grasped)]
         if self.config.obs_mode == "full":
+            goal_shown = self.grasped or not self.config.goal_after_grip
             rel_yaw = wrap_half_turn(self.geom.yaw - self.panda.yaw)
             vec += [
                 *self.forces,
@@ -362,7 +363,7 @@ class SafeGraspEnv(gym.Env):
                 *(self._grasp_target() - ee),
                 *(self.obstacle_center - ee),
                 self.world.closest_distance("panda", "obstacle", obs_lib.OBSTACLE_DISTANCE_CAP),
-                *(self.goal - center),
+                *(self.goal - center if goal_shown else np.zeros(3)),
                 float(self.coordinator.phase),
             ]
         out = np.asarray(vec, dtype=np.float32)

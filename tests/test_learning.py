@@ -358,6 +358,16 @@ def test_the_shipped_curriculum_configs_load():
     assert (place.start_near, place.start_holding) == (0.3, 0.4)
     hold = TrainConfig.from_file(configs / "lift_hold.toml")
     assert replace(hold, start_near=0.5, start_holding=0.0) == cfg  # only the starts differ
+    pick = TrainConfig.from_file(configs / "pick_place.toml")  # Lift in Place's scene
+    assert replace(pick, layout="", goal_after_grip=False) == hold
+    route = TrainConfig.from_file(configs / "place_route.toml")
+    reuse = TrainConfig.from_file(configs / "place_reuse.toml")
+    assert (
+        replace(
+            reuse, policy="flat", goal_after_grip=False, ppo=replace(reuse.ppo, mean_penalty=0.0)
+        )
+        == route
+    )
 
 
 def test_per_dimension_log_std_survives_the_saved_config(tmp_path):

@@ -19,7 +19,8 @@ per episode.
                            approach and grasp frozen: TrainConfig.init_from, freeze_reused)
         [--reuse-policy flat|hierarchical]   (that pick run's policy; default hierarchical)
 
-Session 9's table (README, "Place by skill reuse"):
+Session 9's table (README, "Place by frozen skill reuse"), with and without
+``--reuse-policy flat``:
 
     python benchmarks/hierarchy.py --lift-config configs/lift_hold.toml \
         --place-config configs/place_reuse.toml --reuse configs/pick_place.toml

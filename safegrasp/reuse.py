@@ -41,14 +41,14 @@ def freeze_reused(
     return shared
 
 
-def raw_column(nets: dict, obs_norm: dict, columns: list[int]) -> dict:
+def raw_column(nets: dict, obs_norm: dict, columns: list[int], eps: float = 1e-8) -> dict:
     """A flat run's networks (``state_dict``) rewritten to take ``columns`` raw: the
     hierarchical run's normaliser passes the phase entry through unscaled, the flat
     run's scaled it, so that scaling moves into each network's first layer (exact
     while the scaled value is inside the normaliser's clip)."""
     nets = dict(nets)
     mean = obs_norm["mean"].to(torch.float32)
-    std = torch.sqrt(obs_norm["var"].to(torch.float32) + 1e-8)
+    std = torch.sqrt(obs_norm["var"].to(torch.float32) + eps)
     for prefix in ("pi.mu", "v", "vc"):
         w, b = nets[f"{prefix}.0.weight"].clone(), nets[f"{prefix}.0.bias"].clone()
         for c in columns:
@@ -83,7 +83,7 @@ def reuse_phases(
     shared = shared_phases(theirs, cfg)
     nets = state["learner"]["ac"]
     if theirs.policy == "flat" and norm is not None:
-        nets = raw_column(nets, state["obs_norm"], norm.passthrough)
+        nets = raw_column(nets, state["obs_norm"], norm.passthrough, norm.eps)
     learner.ac.load_experts(nets, [PHASES.index(p) for p in shared])
     if norm is not None:
         norm.load_state_dict(state["obs_norm"])

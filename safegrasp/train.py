@@ -100,7 +100,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
             norm.load_state_dict(state["obs_norm"])
         torch.set_rng_state(state["torch_rng"])
         totals = dict(state["totals"])
-    if cfg.freeze_reused:  # on a resumed run too: the freeze is not in the checkpoint
+    if cfg.freeze_reused:  # on a resumed run too: the checkpoint holds no frozen flags
         freeze_reused(cfg, learner, norm)
     logger = EpochLogger(run_dir, start_epoch, tensorboard=cfg.tensorboard)
     T, N = cfg.steps_per_epoch // cfg.num_envs, cfg.num_envs

@@ -58,7 +58,7 @@ class RunningNormalizer:
             f = self.fixed
             rows = np.isin(np.round(x[..., f["column"]]), f["values"])
             if rows.any():
-                z[rows] = self._scale(x, f["mean"], f["var"])[rows]
+                z[rows] = self._scale(x[rows], f["mean"], f["var"])
         return z.astype(np.float32)
 
     def _scale(self, x: np.ndarray, mean: np.ndarray, var: np.ndarray) -> np.ndarray:

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 ALGOS = ("ppo", "cppo", "pid")
 """ppo: penalty frozen at zero; cppo: PPO-Lagrangian (the paper's cPPO); pid: PID-Lagrangian."""
 COST_SURROGATES = ("unclipped", "clipped")
+KL_ROWS = ("all", "learning")
 
 
 @dataclass(frozen=True)
@@ -59,6 +60,11 @@ class PPOConfig:
     """Policy iterations stop once the KL exceeds ``kl_stop_factor * target_kl``."""
     kl_stop_factor: float = 1.2
     """The reference's early-stopping factor."""
+    kl_rows: str = "all"
+    """Which rows the early stop's KL averages: "all" (the reference: the whole batch)
+    or "learning" (only rows of experts that are not frozen, see
+    ``PPOLagrangian.freeze_experts``; a frozen expert's rows have a KL of exactly 0,
+    so with "all" the others may move by the target over their share of the batch)."""
     train_pi_iters: int = 80
     """Full-batch policy gradient steps per epoch (at most)."""
     train_v_iters: int = 80
@@ -108,6 +114,8 @@ class PPOConfig:
             raise ValueError(f"hidden_sizes={self.hidden_sizes!r} must be positive layer widths")
         if not all(math.isfinite(v) for v in self.log_std_init_dims):
             raise ValueError(f"log_std_init_dims={self.log_std_init_dims!r} must be finite")
+        if self.kl_rows not in KL_ROWS:
+            raise ValueError(f"kl_rows={self.kl_rows!r}; allowed: {list(KL_ROWS)}")
         if self.cost_surrogate not in COST_SURROGATES:
             raise ValueError(
                 f"cost_surrogate={self.cost_surrogate!r}; allowed: {list(COST_SURROGATES)}"

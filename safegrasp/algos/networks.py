@@ -38,7 +38,11 @@ def initial_log_std(act_dim: int, init: LogStd, count: int = 0) -> torch.Tensor:
 
 
 class GaussianActor(nn.Module):
-    """A diagonal Gaussian policy with a state-independent log standard deviation."""
+    """A diagonal Gaussian policy with a state-independent log standard deviation.
+
+    Its distributions skip torch's argument checks (``validate_args=False``): the
+    scale is an exponential, positive by construction, and the checks took a fifth of
+    each rollout step's inference time; samples and log-likelihoods are unchanged."""
 
     def __init__(self, obs_dim: int, act_dim: int, hidden: tuple[int, ...], log_std_init: LogStd):
         super().__init__()
@@ -47,7 +51,7 @@ class GaussianActor(nn.Module):
 
     def distribution(self, obs: torch.Tensor) -> Normal:
         """The action distribution at ``obs`` (batch, obs_dim)."""
-        return Normal(self.mu(obs), self.log_std.exp())
+        return Normal(self.mu(obs), self.log_std.exp(), validate_args=False)
 
     def log_prob(self, obs: torch.Tensor, act: torch.Tensor) -> torch.Tensor:
         """Log-likelihood of ``act`` (batch, act_dim) summed over action dimensions."""
@@ -100,7 +104,7 @@ class ExpertGaussianActor(GaussianActor):
 
     def distribution(self, obs: torch.Tensor) -> Normal:
         idx = expert_index(obs, self.mu.column, self.log_std.shape[0])
-        return Normal(self.mu(obs), self.log_std[idx].exp())
+        return Normal(self.mu(obs), self.log_std[idx].exp(), validate_args=False)
 
 
 def make_actor(
@@ -178,14 +182,15 @@ class ActorCritic(nn.Module):
                     new[key] = state[theirs]
         self.load_state_dict(new)
 
-    @torch.no_grad()
+    @torch.inference_mode()
     def step(self, obs: torch.Tensor, deterministic: bool = False):
-        """Action, its log-probability and both values at ``obs`` (batch, obs_dim)."""
+        """Action, its log-probability and both values at ``obs`` (batch, obs_dim), for the
+        rollouts (inference mode: the results take no part in a gradient)."""
         dist = self.pi.distribution(obs)
         act = dist.mean if deterministic else dist.sample()
         return act, dist.log_prob(act).sum(-1), self.v(obs).squeeze(-1), self.vc(obs).squeeze(-1)
 
-    @torch.no_grad()
+    @torch.inference_mode()
     def values(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """Reward and cost values at ``obs``."""
         return self.v(obs).squeeze(-1), self.vc(obs).squeeze(-1)

@@ -157,36 +157,6 @@ def test_surrogate_equals_the_formula_on_a_hand_built_batch():
     assert info["Entropy"] == pytest.approx(ent, rel=1e-5)
 
 
-def test_the_kl_early_stop_measures_only_the_experts_that_learn():
-    from safegrasp.algos import PPOLagrangian
-
-    torch.manual_seed(0)
-    cfg = PPOConfig(kl_rows="learning")
-    learner = PPOLagrangian(3, 1, "ppo", cfg, experts=2, expert_column=2)
-    obs = torch.cat([torch.randn(6, 2), torch.tensor([0, 0, 0, 0, 1, 1.0])[:, None]], 1)
-    assert learner.learning_rows(obs) is None  # nothing frozen: every row
-    learner.freeze_experts([0])
-    rows = learner.learning_rows(obs)
-    reference = PPOLagrangian(3, 1, "ppo", PPOConfig(), experts=2, expert_column=2)
-    reference.freeze_experts([0])
-    assert reference.learning_rows(obs) is None  # the default: the whole batch
-    with pytest.raises(ValueError, match="kl_rows='some'"):
-        PPOConfig(kl_rows="some")
-    assert rows.tolist() == [False] * 4 + [True] * 2
-    act = torch.randn(6, 1)
-    with torch.no_grad():
-        logp = learner.ac.pi.log_prob(obs, act)
-    old = logp + torch.tensor([0.0, 0.0, 0.0, 0.0, 0.3, 0.1])  # only expert 1 changed
-    zero = torch.zeros(6)
-    batch = {"obs": obs, "act": act, "logp": old, "adv": zero, "cadv": zero}
-    _, diluted = policy_loss(learner.ac, batch, 0.0, PPOConfig())
-    _, info = policy_loss(learner.ac, batch, 0.0, PPOConfig(), rows)
-    assert diluted["KL"] == pytest.approx(0.4 / 6, rel=1e-4)
-    assert info["KL"] == pytest.approx(0.2, rel=1e-4)  # the learning rows' mean
-    _, none = policy_loss(learner.ac, batch, 0.0, PPOConfig(), torch.zeros(6, dtype=bool))
-    assert none["KL"] == 0.0 and none["ClipFrac"] == 0.0
-
-
 def test_the_mean_penalty_charges_only_the_excess_over_the_action_bound():
     torch.manual_seed(0)
     ac = ActorCritic(2, 2, (8,), -0.5)

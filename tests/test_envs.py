@@ -74,8 +74,6 @@ def test_random_rollouts_stay_in_space_with_binary_cost(env_id):
             "task",
             "precision",
             "push",
-            "wall",
-            "progress",
             "contact",
             "success",
         }
@@ -106,27 +104,6 @@ def test_touching_the_obstacle_costs_and_going_around_does_not():
     high = env.unwrapped.config.layout.obstacle_size[2] + 0.08
     cost = _drive(env, [(0.45, -0.25, high), (centre[0], centre[1] + 0.15, high)])
     assert cost == 0.0
-    env.close()
-
-
-def test_pushing_past_the_workspace_costs_the_wall_term_and_inside_nothing():
-    from safegrasp.envs.config import RewardConfig
-
-    env = make(reward=RewardConfig(wall=-10.0))
-    env.reset(seed=0)
-    inner = env.unwrapped
-    _, _, _, _, info = env.step(np.array([0.0, 0.0, 0.2, -1.0]))  # inside: free
-    assert info["reward_terms"]["wall"] == 0.0
-    top = inner.config.workspace_high[2]
-    for _ in range(30):  # up against the workspace's ceiling
-        _, _, _, _, info = env.step(np.array([0.0, 0.0, 1.0, -1.0]))
-    ee = inner.panda.ee_position()
-    beyond = ee[2] + inner.config.action_scale - top  # what the last push asked past it
-    assert beyond > 0.01
-    assert info["reward_terms"]["wall"] == pytest.approx(-10.0 * beyond, abs=0.02)
-    assert make().unwrapped.config.reward.wall == 0.0  # off by default
-    with pytest.raises(ValueError, match="wall=1.0"):
-        RewardConfig(wall=1.0)
     env.close()
 
 

@@ -45,18 +45,6 @@ def test_distance_terms_are_capped():
     assert terms_of(cfg, task=0.05)["task"] == pytest.approx(-0.5)
 
 
-def test_the_progress_term_pays_the_decrease_of_the_task_distance_and_telescopes():
-    cfg, mem = RewardConfig(progress=10.0), ContactMemory()
-    distances = [0.30, 0.27, 0.28, 0.20, 0.20]
-    paid = [terms_of(cfg, mem, task=d)["progress"] for d in distances]
-    assert paid[0] == 0.0  # nothing to compare the first step with
-    assert paid[1:] == pytest.approx([0.3, -0.1, 0.8, 0.0])
-    assert sum(paid) == pytest.approx(10.0 * (distances[0] - distances[-1]))
-    assert terms_of(RewardConfig(), ContactMemory(), task=0.3)["progress"] == 0.0  # off
-    with pytest.raises(ValueError, match="progress=-1"):
-        RewardConfig(progress=-1.0)
-
-
 def test_contact_terms_follow_the_paper():
     cfg, mem = RewardConfig(), ContactMemory()
     seq = [  # (fingers touching, validated) -> expected contact term
@@ -99,12 +87,7 @@ def test_each_phase_is_paid_its_own_terms():
         "approach", cfg, ContactMemory(), StepSignals(0.2, 0.08, fingers_touching=2)
     )
     near = -0.5 * np.tanh(0.2 / 0.02)  # touching on the way earns nothing
-    assert approach == {
-        "approach": pytest.approx(-0.2),
-        "precision": near,
-        "push": 0.0,
-        "wall": 0.0,
-    }
+    assert approach == {"approach": pytest.approx(-0.2), "precision": near, "push": 0.0}
     mem = ContactMemory()
     grasp = phase_reward_terms("grasp", cfg, mem, StepSignals(0.01, 0.08, 2, True, pushed=0.05))
     assert grasp["push"] == pytest.approx(-0.025) and grasp["contact"] == 2.0 + 3.0
@@ -114,13 +97,7 @@ def test_each_phase_is_paid_its_own_terms():
     waiting = phase_reward_terms("grasp", RewardConfig(phase_task=True), ContactMemory(), at_grasp)
     assert sum(waiting.values()) == pytest.approx(-0.08) and "task" in waiting
     lift = phase_reward_terms("lift", cfg, mem, StepSignals(0.0, 0.03, 2, True, True, 0.05))
-    assert lift == {
-        "task": pytest.approx(-0.03),
-        "progress": 0.0,  # off by default
-        "contact": 0.0,
-        "success": 5.0,
-        "wall": 0.0,
-    }
+    assert lift == {"task": pytest.approx(-0.03), "contact": 0.0, "success": 5.0}
     for phase, names in PHASE_TERMS.items():
         assert set(phase_reward_terms(phase, cfg, ContactMemory(), StepSignals())) == set(names)
     with pytest.raises(ValueError, match="'hover'"):

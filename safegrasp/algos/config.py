@@ -13,7 +13,6 @@ from dataclasses import dataclass
 ALGOS = ("ppo", "cppo", "pid")
 """ppo: penalty frozen at zero; cppo: PPO-Lagrangian (the paper's cPPO); pid: PID-Lagrangian."""
 COST_SURROGATES = ("unclipped", "clipped")
-KL_ROWS = ("all", "learning")
 
 
 @dataclass(frozen=True)
@@ -50,11 +49,6 @@ class PPOConfig:
     a deterministic policy on that entry (a carry pinned against a workspace wall)."""
     mean_limit: float = 1.0
     """Where the mean penalty starts (the action box's half-width, 1 for safegrasp)."""
-    reward_scale: float = 1.0
-    """Factor on the rewards the learner sees (its critic's targets; the advantages are
-    standardised anyway; ours, 1: the reference). The critic's Adam steps have a fixed
-    size, so returns of -50 to -100 (Place: 150 steps of about -0.5) take it hundreds of
-    epochs to reach; meanwhile its errors, not the rewards, set the advantages."""
     cost_lim: float = 25.0
     """Constraint threshold d on the mean undiscounted episode cost."""
     penalty_init: float = 1.0
@@ -65,11 +59,6 @@ class PPOConfig:
     """Policy iterations stop once the KL exceeds ``kl_stop_factor * target_kl``."""
     kl_stop_factor: float = 1.2
     """The reference's early-stopping factor."""
-    kl_rows: str = "all"
-    """Which rows the early stop's KL averages: "all" (the reference: the whole batch)
-    or "learning" (only rows of experts that are not frozen, see
-    ``PPOLagrangian.freeze_experts``; a frozen expert's rows have a KL of exactly 0,
-    so with "all" the others may move by the target over their share of the batch)."""
     train_pi_iters: int = 80
     """Full-batch policy gradient steps per epoch (at most)."""
     train_v_iters: int = 80
@@ -90,15 +79,7 @@ class PPOConfig:
     """Upper bound on the PID multiplier."""
 
     def __post_init__(self) -> None:
-        positive = (
-            "pi_lr",
-            "vf_lr",
-            "penalty_lr",
-            "clip_ratio",
-            "target_kl",
-            "kl_stop_factor",
-            "reward_scale",
-        )
+        positive = ("pi_lr", "vf_lr", "penalty_lr", "clip_ratio", "target_kl", "kl_stop_factor")
         for name in positive:
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name}={getattr(self, name)!r} must be > 0")
@@ -127,8 +108,6 @@ class PPOConfig:
             raise ValueError(f"hidden_sizes={self.hidden_sizes!r} must be positive layer widths")
         if not all(math.isfinite(v) for v in self.log_std_init_dims):
             raise ValueError(f"log_std_init_dims={self.log_std_init_dims!r} must be finite")
-        if self.kl_rows not in KL_ROWS:
-            raise ValueError(f"kl_rows={self.kl_rows!r}; allowed: {list(KL_ROWS)}")
         if self.cost_surrogate not in COST_SURROGATES:
             raise ValueError(
                 f"cost_surrogate={self.cost_surrogate!r}; allowed: {list(COST_SURROGATES)}"

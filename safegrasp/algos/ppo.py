@@ -21,23 +21,17 @@ import torch
 
 from safegrasp.algos.config import ALGOS, PPOConfig
 from safegrasp.algos.lagrange import FrozenPenalty, Lagrange, PIDLagrange
-from safegrasp.algos.networks import ActorCritic, expert_index
+from safegrasp.algos.networks import ActorCritic
 
 
 def policy_loss(
-    ac: ActorCritic,
-    batch: dict[str, torch.Tensor],
-    penalty: float,
-    cfg: PPOConfig,
-    learning: torch.Tensor | None = None,
+    ac: ActorCritic, batch: dict[str, torch.Tensor], penalty: float, cfg: PPOConfig
 ) -> tuple[torch.Tensor, dict[str, float]]:
     """The loss whose negative the policy ascends, and diagnostics.
 
     objective = (clipped reward surrogate + ent_reg * entropy - penalty * cost surrogate)
                 / (1 + penalty) - mean_penalty * excess
     with ``excess`` the batch mean of ``sum((|mean| - mean_limit)_+^2)`` (0 by default).
-    ``learning``: the rows whose policy the update can change (a boolean mask; default
-    all); the KL and the clip fraction are their means.
     """
     dist = ac.pi.distribution(batch["obs"])
     logp = dist.log_prob(batch["act"]).sum(-1)
@@ -55,14 +49,12 @@ def policy_loss(
         excess = torch.relu(dist.mean.abs() - cfg.mean_limit).pow(2).sum(-1).mean()
         objective = objective - cfg.mean_penalty * excess
     with torch.no_grad():
-        rows = slice(None) if learning is None else learning
-        change = (batch["logp"] - logp)[rows]
-        clipped_rows = ((ratio - 1)[rows].abs() > cfg.clip_ratio).float()
+        kl = (batch["logp"] - logp).mean()
         info = {
-            "KL": float(change.mean()) if change.numel() else 0.0,
+            "KL": float(kl),
             "Entropy": float(entropy),
             "SurrCost": float(surr_cost),
-            "ClipFrac": float(clipped_rows.mean()) if change.numel() else 0.0,
+            "ClipFrac": float(((ratio - 1).abs() > cfg.clip_ratio).float().mean()),
         }
     return -objective, info
 
@@ -109,8 +101,6 @@ class PPOLagrangian:
         critics = list(self.ac.v.parameters()) + list(self.ac.vc.parameters())
         self.vf_opt = torch.optim.Adam(critics, lr=self.cfg.vf_lr)
         self.cost_history: deque[float] = deque(maxlen=self.cfg.cost_window)
-        self.frozen: list[int] = []
-        """The experts :meth:`freeze_experts` froze."""
 
     def freeze_experts(self, experts: list[int]) -> None:
         """Keep the policy of each of ``experts`` (their mean networks and log stds) as it
@@ -123,16 +113,6 @@ class PPOLagrangian:
             pi.mu.members[k].requires_grad_(False)
             mask[k] = 0.0
         pi.log_std.register_hook(lambda grad: grad * mask)
-        self.frozen = sorted(set(self.frozen) | set(experts))
-
-    def learning_rows(self, obs: torch.Tensor) -> torch.Tensor | None:
-        """The rows of ``obs`` whose expert is not frozen (None: every row counts, as
-        when nothing is frozen or ``PPOConfig.kl_rows`` is "all"); the KL early stop
-        averages over them."""
-        if not self.frozen or self.cfg.kl_rows == "all":
-            return None
-        idx = expert_index(obs, self.ac.pi.mu.column, self.ac.pi.log_std.shape[0])
-        return ~torch.isin(idx, torch.as_tensor(self.frozen))
 
     @property
     def penalty(self) -> float:
@@ -149,20 +129,19 @@ class PPOLagrangian:
             self.multiplier.update(float(np.mean(self.cost_history)))
         penalty = self.penalty
 
-        learning = self.learning_rows(batch["obs"])
         with torch.no_grad():
-            loss_pi_old, _ = policy_loss(self.ac, batch, penalty, cfg, learning)
+            loss_pi_old, _ = policy_loss(self.ac, batch, penalty, cfg)
         stop_iter = cfg.train_pi_iters
         for i in range(cfg.train_pi_iters):
             self.pi_opt.zero_grad()
-            loss, info = policy_loss(self.ac, batch, penalty, cfg, learning)
+            loss, info = policy_loss(self.ac, batch, penalty, cfg)
             if info["KL"] > cfg.kl_stop_factor * cfg.target_kl:
                 stop_iter = i
                 break
             loss.backward()
             self.pi_opt.step()
         with torch.no_grad():
-            loss_pi, info = policy_loss(self.ac, batch, penalty, cfg, learning)
+            loss_pi, info = policy_loss(self.ac, batch, penalty, cfg)
 
         for _ in range(cfg.train_v_iters):
             self.vf_opt.zero_grad()

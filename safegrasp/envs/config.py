@@ -140,20 +140,6 @@ class RewardConfig:
     stood, until the first validated grip (ours, not the paper's: without it the
     policies came down beside the object and shoved it away, where the moving grasp
     point kept the distance term from ever saying so)."""
-    progress: float = 0.0
-    """Per metre the object came closer to its goal in the step (the ``task``
-    distance's decrease; ours, 0: off). Shaping by the potential ``-distance`` (Ng et
-    al. 1999, with a discount of 1), so the best policy stays the best; its sum over
-    an episode telescopes to the distance covered, where the per-step distance sums
-    every later step's noise. Place's carry: with the distance alone, the advantages
-    of a failed run's carry steps did not correlate with moving toward the goal
-    (0.02; README, session 10)."""
-    wall: float = 0.0
-    """Per step and per metre by which the commanded end-effector target lies beyond
-    what the arm may reach (the workspace box and ``PandaConfig.reach``; ours, 0: off).
-    A policy pushing against a bound moves nothing, so its exploration there says
-    nothing either; failed Place carries sat pinned in a corner of the workspace
-    (README, session 10). With this term the push itself costs."""
 
     phase_task: bool = False
     """Hierarchical training: the approach and grasp phases also pay the ``task``
@@ -169,14 +155,12 @@ class RewardConfig:
                 f"{self.distance_cap!r}, low_approach={self.low_approach!r} and "
                 f"low_place={self.low_place!r} must be >= 0"
             )
-        if self.slip > 0 or self.contact_lost > 0 or self.push > 0 or self.wall > 0:
+        if self.slip > 0 or self.contact_lost > 0 or self.push > 0:
             raise ValueError(
-                f"slip={self.slip!r}, contact_lost={self.contact_lost!r}, push="
-                f"{self.push!r} and wall={self.wall!r} must be <= 0 "
+                f"slip={self.slip!r}, contact_lost={self.contact_lost!r} and push="
+                f"{self.push!r} must be <= 0 "
                 "(a positive per-step term would pay for stalling)"
             )
-        if self.progress < 0:
-            raise ValueError(f"progress={self.progress!r} must be >= 0 (it pays for coming closer)")
         if self.precision < 0 or self.precision_scale <= 0:
             raise ValueError(
                 f"precision={self.precision!r} must be >= 0 and precision_scale="

@@ -184,8 +184,7 @@ class SafeGraspEnv(gym.Env):
         target = ee + a[:3] * cfg.action_scale
         if cfg.guard_descent and not held and not self.gripper.closing:
             target = guard_descent(target, self.geom, self._grasp_target(), cfg.guard_descent)
-        commanded, target = target, np.clip(target, self._ws_low, self._ws_high)
-        beyond = float(np.linalg.norm(commanded - self.panda.within_reach(target)))
+        target = np.clip(target, self._ws_low, self._ws_high)
         self.panda.move_to(target, yaw=self._target_yaw(held, self.panda.yaw))
         close, force = bool(a[3] > 0), cfg.panda.finger_force
         if cfg.uses("adaptive"):
@@ -248,7 +247,6 @@ class SafeGraspEnv(gym.Env):
             validated=grasped,
             success=success,
             pushed=float(np.linalg.norm(self.geom.center[:2] - self.object_start)),
-            beyond=beyond,
             closing=close,
         )
         if cfg.phase_rewards:

@@ -47,8 +47,6 @@ class ContactMemory:
     paid_stable: bool = False
     one_finger_steps: int = 0
     was_validated: bool = False
-    last_task: float | None = None
-    """The ``task`` distance at the previous step (None before the first)."""
 
 
 @dataclass(frozen=True)
@@ -67,9 +65,6 @@ class StepSignals:
     """The task is done this step."""
     pushed: float = 0.0
     """How far (m) the object is, horizontally, from where it stood at reset."""
-    beyond: float = 0.0
-    """How far (m) the commanded end-effector target lay beyond what the arm may reach
-    (the workspace box and the reach limit): the part of the action that moved nothing."""
     closing: bool = True
     """The fingers are commanded shut. One-finger contact counts as slip only then:
     an open hand brushing the object is not a grip slipping (charging it made
@@ -93,10 +88,7 @@ def reward_terms(cfg: RewardConfig, memory: ContactMemory, s: StepSignals) -> di
         - cfg.task_precision * float(np.tanh(s.task / cfg.task_precision_scale)),
         "precision": precision_term(cfg, s.approach),
         "push": 0.0 if memory.paid_stable else max(cfg.push * s.pushed, -cfg.distance_cap),
-        "wall": cfg.wall * s.beyond,
-        "progress": 0.0 if memory.last_task is None else cfg.progress * (memory.last_task - s.task),
     }
-    memory.last_task = s.task
     contact = 0.0
     if s.fingers_touching == 2 and not memory.paid_first_contact:
         memory.paid_first_contact = True
@@ -117,11 +109,11 @@ def reward_terms(cfg: RewardConfig, memory: ContactMemory, s: StepSignals) -> di
 
 
 PHASE_TERMS: dict[str, tuple[str, ...]] = {
-    "approach": ("approach", "precision", "push", "wall"),
-    "grasp": ("approach", "precision", "push", "contact", "wall"),
-    "lift": ("task", "progress", "contact", "success", "wall"),
-    "carry": ("task", "progress", "contact", "wall"),
-    "release": ("task", "progress", "success", "wall"),
+    "approach": ("approach", "precision", "push"),
+    "grasp": ("approach", "precision", "push", "contact"),
+    "lift": ("task", "contact", "success"),
+    "carry": ("task", "contact"),
+    "release": ("task", "success"),
 }
 """The reward terms of each phase of the hierarchy (paper §4.2: each phase has
 its own reward), named as in :func:`reward_terms` and weighted by the

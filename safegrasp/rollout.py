@@ -34,6 +34,7 @@ def collect_epoch(cfg, envs, learner, buf, epoch: int, totals: dict, norm=None) 
     the statistics update after each step from the raw ones.
     """
     N = cfg.num_envs
+    scale_rew = cfg.ppo.reward_scale  # what the learner sees; the statistics stay raw
     scale = norm if norm is not None else (lambda x: np.asarray(x, dtype=np.float32))
     raw, _ = envs.reset(seed=epoch_seeds(cfg.seed, epoch, N))
     if norm is not None:
@@ -52,7 +53,7 @@ def collect_epoch(cfg, envs, learner, buf, epoch: int, totals: dict, norm=None) 
         cost = from_final(infos, "cost", ended)
         success = from_final(infos, "is_success", ended)
         faults = from_final(infos, "sim_fault", ended)
-        buf.store(obs, act.numpy(), logp.numpy(), rew, cost, v.numpy(), vc.numpy())
+        buf.store(obs, act.numpy(), logp.numpy(), rew * scale_rew, cost, v.numpy(), vc.numpy())
         last = t == buf.steps - 1
         cut = ended.copy() if not last else np.ones(N, dtype=bool)
         # Values now only where the next state is not the next step's: a finished

@@ -379,3 +379,30 @@ def test_per_dimension_log_std_survives_the_saved_config(tmp_path):
     old = TrainConfig(run_dir=str(tmp_path)).to_dict()
     del old["ppo"]["log_std_init_dims"]  # a run saved before the field
     check_same_run(TrainConfig(run_dir=str(tmp_path)), old, tmp_path)
+
+
+def test_the_reward_scale_reaches_the_learner_and_not_the_statistics():
+    import torch
+
+    from safegrasp.algos import PPOLagrangian
+    from safegrasp.algos.buffer import RolloutBuffer
+    from safegrasp.rollout import collect_epoch
+    from safegrasp.train import _make_vector
+
+    def epoch(scale):
+        cfg = toy_config("ppo", "unused", epochs=1)
+        cfg = replace(cfg, ppo=replace(cfg.ppo, reward_scale=scale))
+        envs = _make_vector(cfg)
+        torch.manual_seed(0)
+        learner = PPOLagrangian(1, 1, "ppo", cfg.ppo)
+        buf = RolloutBuffer(cfg.steps_per_epoch // cfg.num_envs, cfg.num_envs, 1, 1)
+        stats = collect_epoch(cfg, envs, learner, buf, 0, {"steps": 0, "cost": 0.0, "faults": 0})
+        envs.close()
+        return stats, buf.data["rew"].copy()
+
+    (raw_stats, raw), (scaled_stats, scaled) = epoch(1.0), epoch(0.25)
+    np.testing.assert_allclose(scaled, 0.25 * raw)  # the critic's targets: scaled
+    assert np.abs(raw).sum() > 0
+    assert scaled_stats["AverageEpRet"] == pytest.approx(raw_stats["AverageEpRet"])  # the logs: not
+    with pytest.raises(ValueError, match="reward_scale=0"):
+        PPOConfig(reward_scale=0)

@@ -49,6 +49,11 @@ class PPOConfig:
     a deterministic policy on that entry (a carry pinned against a workspace wall)."""
     mean_limit: float = 1.0
     """Where the mean penalty starts (the action box's half-width, 1 for safegrasp)."""
+    reward_scale: float = 1.0
+    """Factor on the rewards the learner sees (its critic's targets; the advantages are
+    standardised anyway; ours, 1: the reference). The critic's Adam steps have a fixed
+    size, so returns of -50 to -100 (Place: 150 steps of about -0.5) take it hundreds of
+    epochs to reach; meanwhile its errors, not the rewards, set the advantages."""
     cost_lim: float = 25.0
     """Constraint threshold d on the mean undiscounted episode cost."""
     penalty_init: float = 1.0
@@ -79,7 +84,15 @@ class PPOConfig:
     """Upper bound on the PID multiplier."""
 
     def __post_init__(self) -> None:
-        positive = ("pi_lr", "vf_lr", "penalty_lr", "clip_ratio", "target_kl", "kl_stop_factor")
+        positive = (
+            "pi_lr",
+            "vf_lr",
+            "penalty_lr",
+            "clip_ratio",
+            "target_kl",
+            "kl_stop_factor",
+            "reward_scale",
+        )
         for name in positive:
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name}={getattr(self, name)!r} must be > 0")

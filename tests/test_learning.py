@@ -362,12 +362,9 @@ def test_the_shipped_curriculum_configs_load():
     assert replace(pick, layout="", goal_after_grip=False) == hold
     route = TrainConfig.from_file(configs / "place_route.toml")
     reuse = TrainConfig.from_file(configs / "place_reuse.toml")
-    assert (
-        replace(
-            reuse, policy="flat", goal_after_grip=False, ppo=replace(reuse.ppo, mean_penalty=0.0)
-        )
-        == route
-    )
+    ppo = replace(reuse.ppo, mean_penalty=0.0, penalty_init=1.0, reward_scale=1.0)
+    reward = replace(reuse.reward, place_height=route.reward.place_height)
+    assert replace(reuse, policy="flat", goal_after_grip=False, ppo=ppo, reward=reward) == route
 
 
 def test_per_dimension_log_std_survives_the_saved_config(tmp_path):

@@ -43,6 +43,16 @@ def _atomic_write(path: Path, write) -> None:
         raise
 
 
+def remove_stale_temporaries(directory: Path) -> list[Path]:
+    """Delete the temporary files that a writer killed mid-write left in ``directory``
+    (a SIGKILL runs no cleanup; the target file itself is intact); returns them. Call it
+    only where no other process writes: a run's directory when the run resumes."""
+    stale = sorted(Path(directory).glob(".*.tmp"))
+    for tmp in stale:
+        tmp.unlink(missing_ok=True)
+    return stale
+
+
 def write_bytes(path: Path, data: bytes) -> None:
     """Write ``data`` to ``path`` atomically."""
     _atomic_write(path, lambda f: f.write(data))

@@ -22,7 +22,13 @@ from gymnasium.vector import AutoresetMode
 
 import safegrasp
 from safegrasp.algos import PPOLagrangian, RolloutBuffer, RunningNormalizer
-from safegrasp.checkpoint import CheckpointError, load_checkpoint, save_checkpoint, write_json
+from safegrasp.checkpoint import (
+    CheckpointError,
+    load_checkpoint,
+    remove_stale_temporaries,
+    save_checkpoint,
+    write_json,
+)
 from safegrasp.config import CHECKPOINT, FINAL, POLICIES, TrainConfig
 from safegrasp.logger import EpochLogger
 from safegrasp.reuse import freeze_reused, reuse_phases
@@ -78,6 +84,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
         state = load_checkpoint(ckpt_path)
         check_same_run(cfg, state["config"], run_dir)
         start_epoch = int(state["epoch"])
+        remove_stale_temporaries(run_dir)  # a killed run's half-written files
     elif ckpt_path.exists():
         raise ValueError(f"{run_dir} already holds a run; pass --resume to continue it")
     run_dir.mkdir(parents=True, exist_ok=True)

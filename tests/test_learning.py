@@ -403,3 +403,12 @@ def test_the_reward_scale_reaches_the_learner_and_not_the_statistics():
     assert scaled_stats["AverageEpRet"] == pytest.approx(raw_stats["AverageEpRet"])  # the logs: not
     with pytest.raises(ValueError, match="reward_scale=0"):
         PPOConfig(reward_scale=0)
+
+
+def test_a_resume_removes_the_temporaries_a_killed_writer_left(tmp_path):
+    train(toy_config("ppo", tmp_path / "run", epochs=1), progress=False)
+    stale = tmp_path / "run" / ".checkpoint.pt.k1ll3d.tmp"  # a SIGKILL mid-write
+    stale.write_bytes(b"half a checkpoint")
+    train(toy_config("ppo", tmp_path / "run", epochs=2), resume=True, progress=False)
+    assert not stale.exists()
+    assert len(read_csv(tmp_path / "run" / "progress.csv")) == 2

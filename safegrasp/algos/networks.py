@@ -41,8 +41,8 @@ class GaussianActor(nn.Module):
     """A diagonal Gaussian policy with a state-independent log standard deviation.
 
     Its distributions skip torch's argument checks (``validate_args=False``): the
-    scale is an exponential, positive by construction, and the checks took a fifth of
-    each rollout step's inference time; samples and log-likelihoods are unchanged."""
+    scale is an exponential, positive by construction, and the checks ran on every
+    rollout step; samples and log-likelihoods are unchanged."""
 
     def __init__(self, obs_dim: int, act_dim: int, hidden: tuple[int, ...], log_std_init: LogStd):
         super().__init__()

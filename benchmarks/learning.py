@@ -15,6 +15,8 @@ when only its speed is wanted).
     python benchmarks/learning.py [--seeds 3] [--steps 200000] [--out runs/compare]
         [--config FILE]   (a TrainConfig file, as for ``safegrasp train --config``)
         [--episodes 40] [--algos ppo cppo pid]
+    python benchmarks/learning.py --speed-only --sb3-steps 10000 --repeats 3
+        (the speed alone: SB3's PPO and ours, interleaved, medians)
 """
 
 from __future__ import annotations
@@ -102,6 +104,12 @@ def main() -> None:
         help="our learners to train (or reuse) and tabulate",
     )
     parser.add_argument("--no-sb3", action="store_true")
+    parser.add_argument(
+        "--speed-only",
+        action="store_true",
+        help="only the speed against SB3 (no training runs, no table)",
+    )
+    parser.add_argument("--repeats", type=int, default=3, help="speed measurement repeats")
     parser.add_argument("--episodes", type=int, default=40, help="evaluation episodes per run")
     parser.add_argument("--config", default="", help="base TrainConfig file (default: paper's)")
     parser.add_argument(
@@ -114,52 +122,71 @@ def main() -> None:
     out = Path(args.out)
     base = TrainConfig.from_file(args.config) if args.config else TrainConfig()
     table = {}
-    for algo in args.algos:
+    for algo in [] if args.speed_only else args.algos:
         table[algo] = [
             ours(base, algo, s, args.steps, out, args.episodes) for s in range(args.seeds)
         ]
-    print(f"{base.env}, cube, {args.steps} steps, seeds 0..{args.seeds - 1}, 2 envs\n")
-    print(
-        "| algorithm | final success (last 10 epochs) | AverageEpCost (last 10) | CostRate | "
-        "wall time (s) | steps/s (rollout) | eval success | eval mean cost |"
-    )
-    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
-    for algo, rs in table.items():
-
-        def ms(key, spec, rs=rs):
-            v = np.array([r[key] for r in rs])
-            return f"{v.mean():{spec}} +- {v.std():{spec}}"
-
+    if table:
+        print(f"{base.env}, cube, {args.steps} steps, seeds 0..{args.seeds - 1}, 2 envs\n")
         print(
-            f"| {algo} | {ms('success', '.2f')} | {ms('ep_cost', '.1f')} | {ms('cost_rate', '.4f')} | "
-            f"{ms('wall', '.0f')} | {ms('sps', '.0f')} | {ms('eval_success', '.2f')} | "
-            f"{ms('eval_cost', '.1f')} |"
+            "| algorithm | final success (last 10 epochs) | AverageEpCost (last 10) | CostRate | "
+            "wall time (s) | steps/s (rollout) | eval success | eval mean cost |"
         )
-        print(f"|   per seed | eval success {[round(r['eval_success'], 2) for r in rs]} |")
+        print("| --- | --- | --- | --- | --- | --- | --- | --- |")
+        for algo, rs in table.items():
+
+            def ms(key, spec, rs=rs):
+                v = np.array([r[key] for r in rs])
+                return f"{v.mean():{spec}} +- {v.std():{spec}}"
+
+            print(
+                f"| {algo} | {ms('success', '.2f')} | {ms('ep_cost', '.1f')} | {ms('cost_rate', '.4f')} | "
+                f"{ms('wall', '.0f')} | {ms('sps', '.0f')} | {ms('eval_success', '.2f')} | "
+                f"{ms('eval_cost', '.1f')} |"
+            )
+            print(f"|   per seed | eval success {[round(r['eval_success'], 2) for r in rs]} |")
     result = {"ours": table}
     if not args.no_sb3:
-        budget = args.sb3_steps or args.steps
-        s = sb3(base, 0, budget)
-        if s is None:
+        speed = speed_ratio(base, args.sb3_steps or args.steps, args.repeats)
+        if speed is None:
             print("\nstable-baselines3 not installed: `pip install stable-baselines3` to compare")
         else:
-            # Ours on the same budget, measured right after SB3 in the same run.
-            import tempfile
-
-            with tempfile.TemporaryDirectory() as tmp:
-                cfg = replace(
-                    base, algo="ppo", epochs=budget // 1000, run_dir=tmp, tensorboard=False
-                )
-                t0 = time.perf_counter()
-                train(cfg, progress=False)
-                mine = budget / (time.perf_counter() - t0)
-            print(
-                f"\n{budget} steps, seed 0, 2 workers, rollouts and updates: SB3 PPO "
-                f"{s['sps']:.0f} steps/s, ours (ppo) {mine:.0f} steps/s; "
-                f"ratio ours / SB3 = {mine / s['sps']:.2f}"
-            )
-            result["sb3"] = {**s, "ours_sps": mine}
+            result["sb3"] = speed
     write_json(out / "learning_bench.json", result)
+
+
+def speed_ratio(base: TrainConfig, budget: int, repeats: int) -> dict | None:
+    """SB3's PPO and ours (ppo) on ``budget`` steps each, interleaved ``repeats`` times
+    (seed r in repeat r), rollouts and updates; prints and returns the medians and the
+    median ratio ours / SB3. None without stable-baselines3."""
+    import tempfile
+
+    theirs, mine = [], []
+    for r in range(repeats):
+        s = sb3(base, r, budget)
+        if s is None:
+            return None
+        with tempfile.TemporaryDirectory() as tmp:
+            cfg = replace(
+                base, algo="ppo", seed=r, epochs=budget // 1000, run_dir=tmp, tensorboard=False
+            )
+            t0 = time.perf_counter()
+            train(cfg, progress=False)
+            mine.append(budget / (time.perf_counter() - t0))
+        theirs.append(s["sps"])
+        print(f"repeat {r}: SB3 {theirs[-1]:.0f} steps/s, ours {mine[-1]:.0f} steps/s", flush=True)
+    ratios = [m / t for m, t in zip(mine, theirs, strict=True)]
+    out = {
+        "sb3_sps": theirs,
+        "ours_sps": mine,
+        "ratio_median": float(np.median(ratios)),
+    }
+    print(
+        f"\n{budget} steps x {repeats} repeats, 2 workers, rollouts and updates: SB3 PPO "
+        f"{np.median(theirs):.0f} steps/s, ours (ppo) {np.median(mine):.0f} steps/s (medians); "
+        f"ratio ours / SB3 {' / '.join(f'{x:.2f}' for x in ratios)}, median {out['ratio_median']:.2f}"
+    )
+    return out
 
 
 if __name__ == "__main__":

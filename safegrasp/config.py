@@ -14,6 +14,7 @@ from pathlib import Path
 from safegrasp.algos import ALGOS, PPOConfig, RunningNormalizer
 from safegrasp.envs.config import START_OPTIONS, RewardConfig
 from safegrasp.grasp import PROCESSES
+from safegrasp.grasp.validation import ValidationConfig
 
 CHECKPOINT = "checkpoint.pt"
 FINAL = "final.pt"
@@ -67,6 +68,10 @@ class TrainConfig:
     retry_stall: int = 0
     """The env's retry of a stalled approach (``EnvConfig.retry_stall``, steps; in
     training and evaluation alike): 0, the paper's, is off."""
+    hold_drift: float = 0.0
+    """The env's grip validation, once validated: how far (m) the object may move in the
+    hand before the grip counts as lost (``ValidationConfig.hold_drift``; in training and
+    evaluation alike); 0, the paper's reading: one step's 4 mm slip ends the grip."""
     release_zone: str = "goal"
     """Place: where the hierarchy's release phase begins (``EnvConfig.release_zone``:
     ``goal``, within 3 cm of the shelf's centre, or ``shelf``, anywhere over it)."""
@@ -90,6 +95,9 @@ class TrainConfig:
     start_route: float = 0.0
     """Training envs only, Place: probability of starting with the object held beside
     the cabinet, past the obstacle (``EnvConfig.start_route``; the carry's last part)."""
+    start_air: float = 0.0
+    """Training envs only, Place: probability of starting with the object held anywhere
+    in the air above the obstacle (``EnvConfig.start_air``; the carry's exploring starts)."""
     start_near_end: float | None = None
     """If set, ``start_near`` changes linearly over the epochs from ``start_near`` (first
     epoch) to this (last epoch): a curriculum that ends at the evaluation's start."""
@@ -109,6 +117,7 @@ class TrainConfig:
     def __post_init__(self) -> None:
         if self.algo not in ALGOS:
             raise ValueError(f"unknown algorithm {self.algo!r}; choose one of {list(ALGOS)}")
+        ValidationConfig(hold_drift=self.hold_drift)  # refuses a bad value now, not at make
         if self.vector not in ("async", "sync"):
             raise ValueError(f"vector={self.vector!r}; allowed: 'async', 'sync'")
         if not (isinstance(self.torch_threads, int) and self.torch_threads >= 0):
@@ -158,6 +167,7 @@ class TrainConfig:
             "grasp_mechanics": tuple(self.grasp_mechanics),
             "guard_descent": self.guard_descent,
             "retry_stall": self.retry_stall,
+            "validation": ValidationConfig(hold_drift=self.hold_drift),
             "release_zone": self.release_zone,
             "goal_after_grip": self.goal_after_grip,
             **({"layout": LAYOUTS[self.layout]} if self.layout else {}),

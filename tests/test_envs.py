@@ -326,6 +326,27 @@ def test_a_route_start_holds_the_object_beside_the_cabinet_in_the_carry():
         make(start_route=0.5)
 
 
+def test_an_air_start_holds_the_object_above_the_obstacle_at_its_drawn_point():
+    from safegrasp.envs.starts import AIR_BOX
+
+    env = make("safegrasp/PandaPlace-v0", start_air=1.0)
+    spots = []
+    for seed in range(6):
+        _, info = env.reset(seed=seed)
+        u = env.unwrapped
+        assert u.grasped and info["phase"] == "carry", (seed, info["phase"])
+        center = u.geom.center
+        (xlo, xhi), (ylo, yhi), (zlo, zhi) = AIR_BOX
+        assert xlo - 0.02 <= center[0] <= xhi + 0.02 and ylo - 0.02 <= center[1] <= yhi + 0.02
+        assert zlo - 0.02 <= center[2] <= zhi + 0.02, center
+        assert (u.steps, u.cost_total, info["retries"]) == (0, 0.0, 0)
+        spots.append(center)
+    # drawn points, not one: the starts spread over the box
+    assert np.ptp(np.array(spots), axis=0).min() > 0.05, spots
+    with pytest.raises(ValueError, match="start_air=0.5 needs the place task"):
+        make(start_air=0.5)
+
+
 def test_the_release_zone_is_the_goal_or_the_whole_shelf():
     """Held 4-5 cm off the shelf's centre (shelf start, seed 2) the phase is still the
     carry with ``release_zone`` goal and already the release with shelf; held outside

@@ -40,6 +40,24 @@ def test_losing_contact_resets_validation():
     assert not v.valid
 
 
+def test_a_jolt_ends_a_validated_grip_unless_the_grip_is_held():
+    """One step's 6 mm shift of the object in the hand (a quick move down): by default
+    the grip is lost and must validate again; with ``hold_drift`` it holds, until the
+    object has drifted more than ``hold_drift`` in all, or a finger lets go."""
+    rels = [(0, 0, 0)] * 3 + [(0, 0, 0.006)] * 3
+    default = feed(GripValidator(ValidationConfig(steps=3)), [(5, 5)] * 6, rels)
+    assert default == [False, False, True, False, False, False]
+    v = GripValidator(ValidationConfig(steps=3, hold_drift=0.02))
+    assert feed(v, [(5, 5)] * 4, rels[:4]) == [False, False, True, True]
+    assert v.slipping  # the jolt is still seen (adaptive gripping squeezes harder)
+    assert feed(v, [(5, 5)] * 2, rels[4:]) == [True, True]
+    drift = [(0, 0, 0.006 * k) for k in range(4)]  # 6, 12, 18 mm: within 2 cm
+    assert all(feed(v, [(5, 5)] * 4, drift))
+    assert not v.update(np.array([5.0, 5.0]), np.array([0.0, 0.0, 0.025]))  # 2.5 cm: lost
+    assert feed(v, [(5, 5)] * 3, [(0, 0, 0.025)] * 3) == [False, False, True]  # re-validates
+    assert not v.update(np.array([5.0, 0.0]), np.array([0.0, 0.0, 0.025]))  # one finger
+
+
 def test_in_the_simulator_a_lifted_cube_validates(tmp_path):
     import gymnasium as gym
 
@@ -57,3 +75,13 @@ def test_in_the_simulator_a_lifted_cube_validates(tmp_path):
     assert term and info["is_success"] and flags[-1]
     # Validation comes a few steps after first contact, not at once.
     assert flags.index(True) >= 3
+
+
+def test_a_run_sets_the_held_grip_and_a_negative_drift_is_refused():
+    import pytest
+
+    from safegrasp.config import TrainConfig
+
+    assert TrainConfig(hold_drift=0.02).env_options()["validation"].hold_drift == 0.02
+    with pytest.raises(ValueError, match=r"hold_drift=-0.01 must be >= 0"):
+        TrainConfig(hold_drift=-0.01)

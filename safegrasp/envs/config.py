@@ -19,7 +19,7 @@ from safegrasp.sim.world import PhysicsConfig
 
 TASKS = ("reach", "lift", "place")
 OBS_MODES = ("paper", "full")
-START_OPTIONS = ("start_near", "start_holding", "start_shelf", "start_route")
+START_OPTIONS = ("start_near", "start_holding", "start_shelf", "start_route", "start_air")
 """The start-state curricula (:mod:`safegrasp.envs.starts`): probabilities of one draw."""
 RELEASE_ZONES = ("goal", "shelf")
 """Where Place's release phase may begin (``EnvConfig.release_zone``)."""
@@ -219,6 +219,13 @@ class EnvConfig:
     """Place only: probability that a reset starts with the object held beside the
     cabinet, past the obstacle's ends, 6-16 cm above the table (the carry's last
     part; a reverse curriculum for the carry); 0 for evaluation."""
+    start_air: float = 0.0
+    """Place only: probability that a reset starts with the object held anywhere in the
+    air above the obstacle, between the pick and the cabinet and past both
+    (:data:`safegrasp.envs.starts.AIR_BOX`): picked up where it stands and carried
+    there by the env's own steps. Exploring starts for the carry: its whole field, the
+    overshoots too, gets data, not only the states its own policy visits; 0 for
+    evaluation."""
     guard_descent: float = 0.0
     """If > 0: while the object is not held and the fingers are not closing, the
     end-effector target stays above the object's top (fingertips clear) unless it
@@ -293,7 +300,7 @@ class EnvConfig:
             )
         if not (0.0 <= self.guard_descent <= 0.1):
             raise ValueError(f"guard_descent={self.guard_descent!r} must be in [0, 0.1] m")
-        for name in ("start_shelf", "start_route"):
+        for name in ("start_shelf", "start_route", "start_air"):
             if getattr(self, name) and self.task != "place":
                 raise ValueError(
                     f"{name}={getattr(self, name)!r} needs the place task (got {self.task!r})"

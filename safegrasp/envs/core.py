@@ -30,7 +30,7 @@ from safegrasp.envs.rewards import (
     phase_reward_terms,
     reward_terms,
 )
-from safegrasp.envs.starts import ee_start, object_spot, pick_up, start_kind
+from safegrasp.envs.starts import air_spot, ee_start, object_spot, pick_up, start_kind
 from safegrasp.grasp import (
     AdaptiveGripper,
     GripValidator,
@@ -142,8 +142,8 @@ class SafeGraspEnv(gym.Env):
         self.cost_total = 0.0
         self.goal = self._goal()
         self._last_obs = self._observe()
-        if kind in ("holding", "shelf", "route"):
-            pick_up(self, lift)
+        if kind in ("holding", "shelf", "route", "air"):
+            pick_up(self, lift, air_spot(rng) if kind == "air" else None)
         return self._last_obs.copy(), self._info(cost=0.0, success=False, terms={})
 
     def set_start_near(self, probability: float) -> None:

@@ -17,6 +17,10 @@ are unchanged), in this order:
   cabinet, in one of ``ROUTE_SPOTS`` (past the obstacle's ends), and is picked up and
   held ``ROUTE_LIFT`` above the table: the carry's last part, a reverse curriculum
   (the carry learns the way in from close by before it has to find it from afar);
+- "air" (``start_air``, Place only): the object is picked up where it stands, as for
+  "holding", and carried to a point drawn in ``AIR_BOX`` (up first, then across, over
+  the obstacle): exploring starts for the carry, which otherwise sees only the states
+  its own policy reaches (and learns nothing where a committed policy never goes);
 - "layout": the rest.
 
 A held start runs the env's own steps (close until the grip validates, lift, hold
@@ -58,14 +62,24 @@ ROUTE_LIFT = (0.06, 0.16)
 wall stands 10 cm high: some starts must lift first)."""
 
 
+AIR_BOX = ((0.28, 0.62), (-0.05, 0.42), (0.20, 0.40))
+"""Where (x, y, z ranges of the object's centre, m) an air start holds the object, with
+the place layout: above the obstacle (15 cm) and the cabinet's walls, from the pick to
+the cabinet and past them, up to the workspace's top. Points beyond the arm's reach end
+where the reach limit stops the hand."""
+AIR_STEPS = 40
+"""Steps an air start may take to carry the object to its point."""
+
+
 def start_kind(config: EnvConfig, rng: np.random.Generator) -> str:
-    """The kind of start ("holding", "near", "shelf", "route" or "layout") for the next
-    episode."""
+    """The kind of start ("holding", "near", "shelf", "route", "air" or "layout") for the
+    next episode."""
     kinds = {
         "holding": config.start_holding,
         "near": config.start_near,
         "shelf": config.start_shelf,
         "route": config.start_route,
+        "air": config.start_air,
     }
     if sum(kinds.values()) <= 0:
         return "layout"
@@ -89,6 +103,11 @@ def route_spot(rng: np.random.Generator) -> tuple[np.ndarray, float]:
     return np.array([rng.uniform(*x), rng.uniform(*y)]), float(rng.uniform(*ROUTE_LIFT))
 
 
+def air_spot(rng: np.random.Generator) -> np.ndarray:
+    """An air start's point for the object's centre (x, y, z)."""
+    return np.array([rng.uniform(*r) for r in AIR_BOX])
+
+
 def object_spot(
     kind: str, config: EnvConfig, rng: np.random.Generator, layout_xy: np.ndarray
 ) -> tuple[np.ndarray, float, float]:
@@ -110,15 +129,27 @@ def ee_start(
     if kind == "near":
         low, high = np.array(NEAR_START).T
         return grasp_target + rng.uniform(low, high)
-    if kind in ("holding", "shelf", "route"):
+    if kind in ("holding", "shelf", "route", "air"):
         return np.asarray(grasp_target, dtype=float)
     return np.array(config.layout.ee_start)
 
 
-def pick_up(env: SafeGraspEnv, lift: float = HOLD_LIFT) -> None:
+def move_object(env: SafeGraspEnv, to: np.ndarray, steps: int) -> None:
+    """Move the hand so the held object's centre goes toward ``to``: at most ``steps``
+    steps of at most a full action each, closed, stopping within 1 cm."""
+    for _ in range(steps):
+        off = np.asarray(to, dtype=float) - env.geom.center
+        if np.linalg.norm(off) < 0.01:
+            break
+        env.step(np.array([*np.clip(off / env.config.action_scale, -1.0, 1.0), 1.0]))
+
+
+def pick_up(env: SafeGraspEnv, lift: float = HOLD_LIFT, air: np.ndarray | None = None) -> None:
     """From the grasp point: close until the grip validates (at most ``HOLD_STEPS``),
     lift ``lift`` m, hold until the grip validates again (the lift's jerk can flag a
-    slip), then zero the episode's counters (steps, cost, retries)."""
+    slip); with ``air``, carry the object there (straight up to its height, then across,
+    ``AIR_STEPS`` at most) and hold again; then zero the episode's counters (steps,
+    cost, retries)."""
 
     def hold() -> None:
         for _ in range(HOLD_STEPS):
@@ -135,4 +166,9 @@ def pick_up(env: SafeGraspEnv, lift: float = HOLD_LIFT) -> None:
             break
         env.step(np.array([0.0, 0.0, step, 1.0]))
     hold()
+    if air is not None and env.grasped:
+        x, y = env.geom.center[:2]
+        move_object(env, np.array([x, y, air[2]]), AIR_STEPS // 2)
+        move_object(env, air, AIR_STEPS // 2)
+        hold()
     env.steps, env.cost_total, env.coordinator.retries = 0, 0.0, 0

@@ -3,6 +3,15 @@
 A grip is valid once both fingers have pressed the object with at least
 ``min_force`` and the object has moved less than ``slip_tolerance`` relative
 to the hand, for ``steps`` consecutive control steps.
+
+By default (the paper's reading) it stays valid only while both conditions hold at
+every step: one step's slip of more than ``slip_tolerance`` (4 mm) ends it. With
+``hold_drift`` > 0, a validated grip is held instead: it stays valid while both
+fingers press and the object stays within ``hold_drift`` of where it sat in the
+hand when the grip was validated, so a jolt that shifts the object a few
+millimetres is not a lost grip (the coordinator would take it for a failed grasp
+and hand the object back to the grasp phase; on Place that happened at nearly
+every quick move down during the carry).
 """
 
 from __future__ import annotations
@@ -22,8 +31,14 @@ class ValidationConfig:
     """Largest motion of the object in the hand per step, m."""
     steps: int = 3
     """Consecutive control steps the conditions must hold."""
+    hold_drift: float = 0.0
+    """If > 0: how far (m) a validated grip's object may move in the hand, in all,
+    before the grip counts as lost (both fingers must keep pressing); 0: every step is
+    checked as before validation (one step's slip ends the grip)."""
 
     def __post_init__(self) -> None:
+        if self.hold_drift < 0:
+            raise ValueError(f"hold_drift={self.hold_drift!r} must be >= 0 m (0: off)")
         if self.min_force <= 0 or self.slip_tolerance <= 0:
             raise ValueError(
                 f"min_force={self.min_force!r} and slip_tolerance={self.slip_tolerance!r} must be > 0"
@@ -44,6 +59,7 @@ class GripValidator:
         self.count = 0
         self.slipping = False
         self._last_rel: np.ndarray | None = None
+        self._anchor: np.ndarray | None = None
 
     def update(self, finger_forces: np.ndarray, object_in_hand: np.ndarray) -> bool:
         """Feed one step; True while the grip is validated.
@@ -57,7 +73,16 @@ class GripValidator:
         moved = 0.0 if self._last_rel is None else float(np.linalg.norm(rel - self._last_rel))
         self.slipping = both and moved > cfg.slip_tolerance
         self._last_rel = rel if both else None
+        if cfg.hold_drift and self.valid:  # a validated grip, held
+            kept = (
+                both
+                and self._anchor is not None
+                and float(np.linalg.norm(rel - self._anchor)) <= cfg.hold_drift
+            )
+            self.count = self.count + 1 if kept else 0
+            return self.valid
         self.count = self.count + 1 if (both and not self.slipping) else 0
+        self._anchor = rel if self.valid else None
         return self.valid
 
     @property

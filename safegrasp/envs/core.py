@@ -30,7 +30,14 @@ from safegrasp.envs.rewards import (
     phase_reward_terms,
     reward_terms,
 )
-from safegrasp.envs.starts import air_spot, ee_start, object_spot, pick_up, start_kind
+from safegrasp.envs.starts import (
+    HELD_STARTS,
+    air_spot,
+    ee_start,
+    object_spot,
+    pick_up,
+    start_kind,
+)
 from safegrasp.grasp import (
     AdaptiveGripper,
     GripValidator,
@@ -142,7 +149,7 @@ class SafeGraspEnv(gym.Env):
         self.cost_total = 0.0
         self.goal = self._goal()
         self._last_obs = self._observe()
-        if kind in ("holding", "shelf", "route", "air"):
+        if kind in HELD_STARTS:
             pick_up(self, lift, air_spot(rng) if kind == "air" else None)
         return self._last_obs.copy(), self._info(cost=0.0, success=False, terms={})
 

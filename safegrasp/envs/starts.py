@@ -69,6 +69,8 @@ the cabinet and past them, up to the workspace's top. Points beyond the arm's re
 where the reach limit stops the hand."""
 AIR_STEPS = 40
 """Steps an air start may take to carry the object to its point."""
+HELD_STARTS = ("holding", "shelf", "route", "air")
+"""The kinds of start that begin with the object picked up (:func:`pick_up`)."""
 
 
 def start_kind(config: EnvConfig, rng: np.random.Generator) -> str:
@@ -129,7 +131,7 @@ def ee_start(
     if kind == "near":
         low, high = np.array(NEAR_START).T
         return grasp_target + rng.uniform(low, high)
-    if kind in ("holding", "shelf", "route", "air"):
+    if kind in HELD_STARTS:
         return np.asarray(grasp_target, dtype=float)
     return np.array(config.layout.ee_start)
 

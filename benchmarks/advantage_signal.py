@@ -59,7 +59,8 @@ def main() -> None:
     collect_epoch(cfg, envs, learner, buf, int(state["epoch"]), totals, norm)
     envs.close()
     data, ends = {k: v.copy() for k, v in buf.data.items()}, buf.ends.copy()
-    batch = buf.finish(cfg.ppo.gamma, cfg.ppo.lam, cfg.ppo.cost_gamma, cfg.ppo.cost_lam)
+    groups = learner.adv_groups(buf.obs)
+    batch = buf.finish(cfg.ppo.gamma, cfg.ppo.lam, cfg.ppo.cost_gamma, cfg.ppo.cost_lam, groups)
     obs, act = batch["obs"].numpy(), batch["act"].numpy()
     with torch.no_grad():
         mean = learner.ac.pi.distribution(batch["obs"]).mean.numpy()

@@ -18,6 +18,7 @@ per episode.
                            <out>/pick-<policy>-s<seed>, trained first if missing, its
                            approach and grasp frozen: TrainConfig.init_from, freeze_reused)
         [--reuse-policy flat|hierarchical]   (that pick run's policy; default hierarchical)
+        [--pick-dir DIR]  (where those pick runs are; default --out)
 
 Session 9's table (README, "Place by frozen skill reuse"), with and without
 ``--reuse-policy flat``:
@@ -79,12 +80,16 @@ def run_one(
     out: Path,
     episodes: int,
     reuse: str = "",
+    pick_dir: Path | None = None,
 ) -> dict:
     """One run's row; ``reuse`` (flat or hierarchical), for hierarchical Place: start
-    from the same seed's pick run of that policy (``bases["pick"]``), frozen."""
-    cfg = config(bases[task], task, policy, seed, steps, out)
+    from the same seed's pick run of that policy (``bases["pick"]``, in ``pick_dir``,
+    default ``out``), frozen."""
+    cfg = config(
+        bases[task], task, policy, seed, steps, (pick_dir or out) if task == "pick" else out
+    )
     if reuse and task == "place" and policy == "hierarchical":
-        pick = config(bases["pick"], "pick", reuse, seed, steps, out)
+        pick = config(bases["pick"], "pick", reuse, seed, steps, pick_dir or out)
         source = ensure_run(pick, [pick.object], episodes, eval_seed=10_000, progress=False)
         cfg = replace(
             cfg,
@@ -150,6 +155,12 @@ def main() -> None:
     ap.add_argument("--place-config", default="", help="Place's (default: --config)")
     ap.add_argument("--reuse", default="", help="hierarchical Place reuses this config's pick")
     ap.add_argument(
+        "--pick-dir",
+        type=Path,
+        default=None,
+        help="where the reused pick runs are (trained there if missing; default: --out)",
+    )
+    ap.add_argument(
         "--reuse-policy",
         default="hierarchical",
         choices=["flat", "hierarchical"],
@@ -173,7 +184,9 @@ def main() -> None:
         reused = reuse and task == "place" and policy == "hierarchical"
         label = f"{policy}, {reuse} pick reused, frozen" if reused else policy
         results[task, label] = [
-            run_one(bases, task, policy, s, args.steps, args.out, args.episodes, reuse)
+            run_one(
+                bases, task, policy, s, args.steps, args.out, args.episodes, reuse, args.pick_dir
+            )
             for s in range(args.start_seed, args.start_seed + args.seeds)
         ]
         print(f"{task} {label}: {json.dumps(results[task, label])}", flush=True)

@@ -113,6 +113,24 @@ class TrainConfig:
     were trained on (``RunningNormalizer.fix_rows``); the other phases' statistics
     run on. Only the phases the source task lacks (Place's carry and release) learn
     their policies."""
+    demos: int = 0
+    """Behaviour cloning first (ours; 0, the paper's, is off): episodes of the scripted
+    controller, run in the training envs, whose actions the policy's mean is fitted to
+    before the first epoch (:mod:`safegrasp.demos`; safegrasp envs, obs_mode full). Their
+    steps and cost count as the run's."""
+    demo_noise: float = 0.2
+    """Noise (std, action units) on the actions the demonstrations execute; the labels are
+    the controller's noise-free actions."""
+    demo_iters: int = 2000
+    """Full-batch Adam steps of the behaviour cloning."""
+    demo_weight: float = 0.0
+    """Weight of the demonstrations' squared error in every later policy update (0: the
+    cloning only starts the policy); it is multiplied by ``demo_decay`` each epoch."""
+    demo_decay: float = 1.0
+    """Per-epoch factor on ``demo_weight`` (1: constant; DAPG's 0.95 fades it out)."""
+    critic_warmup: int = 0
+    """Epochs at the start in which only the critics (and the multiplier) learn, the policy
+    left as it is (with ``demos``: as cloned)."""
 
     def __post_init__(self) -> None:
         if self.algo not in ALGOS:
@@ -122,7 +140,20 @@ class TrainConfig:
             raise ValueError(f"vector={self.vector!r}; allowed: 'async', 'sync'")
         if not (isinstance(self.torch_threads, int) and self.torch_threads >= 0):
             raise ValueError(f"torch_threads={self.torch_threads!r} must be an integer >= 0")
-        for name in ("epochs", "steps_per_epoch", "max_ep_len", "num_envs"):
+        for name in ("demos", "critic_warmup"):
+            if not (isinstance(getattr(self, name), int) and getattr(self, name) >= 0):
+                raise ValueError(f"{name}={getattr(self, name)!r} must be an integer >= 0")
+        for name in ("demo_noise", "demo_weight"):
+            if not getattr(self, name) >= 0:
+                raise ValueError(f"{name}={getattr(self, name)!r} must be >= 0")
+        if not 0 <= self.demo_decay <= 1:
+            raise ValueError(f"demo_decay={self.demo_decay!r} must be in [0, 1]")
+        if self.demos and not (self.env.startswith("safegrasp/") and self.obs_mode == "full"):
+            raise ValueError(
+                f"demos={self.demos} needs a safegrasp env with obs_mode='full' (the scripted "
+                f"controller reads it); got env={self.env!r}, obs_mode={self.obs_mode!r}"
+            )
+        for name in ("epochs", "steps_per_epoch", "max_ep_len", "num_envs", "demo_iters"):
             if not (isinstance(getattr(self, name), int) and getattr(self, name) >= 1):
                 raise ValueError(f"{name}={getattr(self, name)!r} must be an integer >= 1")
         if self.steps_per_epoch % self.num_envs:

@@ -30,6 +30,7 @@ from safegrasp.checkpoint import (
     write_json,
 )
 from safegrasp.config import CHECKPOINT, FINAL, POLICIES, TrainConfig
+from safegrasp.demos import clone_demos, demo_batch
 from safegrasp.logger import EpochLogger
 from safegrasp.reuse import freeze_reused, reuse_phases
 from safegrasp.rollout import collect_epoch
@@ -62,8 +63,11 @@ def _make_vector(cfg: TrainConfig) -> gym.vector.VectorEnv:
 
 def check_same_run(cfg: TrainConfig, saved: dict, path: Path, finished: bool = False) -> None:
     """Raise unless ``saved`` (a run's stored config) is ``cfg`` up to what a resume may
-    change (output options, and the epochs unless the run is ``finished`` and reused)."""
+    change (output options, and the epochs unless the run is ``finished`` and reused);
+    ``init_from`` paths count as the same where they resolve to the same directory."""
     mine, theirs = cfg.to_dict(), TrainConfig.from_dict(saved).to_dict()  # defaults filled in
+    for d in (mine, theirs):  # one source run, however its path is spelled (a link, ./)
+        d["init_from"] = str(Path(d["init_from"]).resolve()) if d["init_from"] else ""
     may_change = ("run_dir", "tensorboard", "vector", "torch_threads")
     for key in may_change if finished else (*may_change, "epochs"):
         mine.pop(key, None)
@@ -107,8 +111,18 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
             norm.load_state_dict(state["obs_norm"])
         torch.set_rng_state(state["torch_rng"])
         totals = dict(state["totals"])
+    frozen = []
     if cfg.freeze_reused:  # on a resumed run too: the checkpoint holds no frozen flags
-        freeze_reused(cfg, learner, norm)
+        frozen = freeze_reused(cfg, learner, norm)
+    demos = None  # the cloned rows (raw observations, actions) while demo_weight uses them
+    if state is None and cfg.demos:
+        cloned, rows = clone_demos(cfg, learner, norm, frozen)
+        demos = rows if cfg.demo_weight else None
+        totals["steps"] += cloned["steps"]
+        totals["cost"] += cloned["cost"]
+        write_json(run_dir / "demos.json", cloned)
+    elif state is not None and state.get("demos") is not None:
+        demos = (state["demos"]["obs"].numpy(), state["demos"]["act"].numpy())
     logger = EpochLogger(run_dir, start_epoch, tensorboard=cfg.tensorboard)
     T, N = cfg.steps_per_epoch // cfg.num_envs, cfg.num_envs
     buf = RolloutBuffer(T, N, obs_dim, act_dim)
@@ -127,8 +141,16 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
             stats = collect_epoch(cfg, envs, learner, buf, epoch, totals, norm)
             t_roll = time.perf_counter() - t0
             info = learner.update(
-                buf.finish(cfg.ppo.gamma, cfg.ppo.lam, cfg.ppo.cost_gamma, cfg.ppo.cost_lam),
+                buf.finish(
+                    cfg.ppo.gamma,
+                    cfg.ppo.lam,
+                    cfg.ppo.cost_gamma,
+                    cfg.ppo.cost_lam,
+                    learner.adv_groups(buf.obs),
+                ),
                 stats.pop("episode_costs"),
+                policy=epoch >= cfg.critic_warmup,
+                demos=demo_batch(cfg, demos, norm, epoch) if demos is not None else None,
             )
             metrics = {
                 **stats,
@@ -155,6 +177,9 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
                     "obs_dim": obs_dim,
                     "act_dim": act_dim,
                     "obs_norm": norm.state_dict() if norm is not None else None,
+                    "demos": None
+                    if demos is None
+                    else {"obs": torch.as_tensor(demos[0]), "act": torch.as_tensor(demos[1])},
                 },
             )
             if bar is not None:

@@ -93,6 +93,30 @@ def test_buffer_standardises_reward_and_centres_cost_advantages():
     assert float(batch["cadv"].std()) != pytest.approx(1.0, abs=1e-2)
 
 
+def test_advantages_can_be_standardised_within_each_group():
+    buf = RolloutBuffer(steps=8, num_envs=2, obs_dim=1, act_dim=1)
+    rng = np.random.default_rng(2)
+    groups = np.zeros((8, 2), dtype=int)
+    groups[4:] = 1  # the second half's rewards are 100 times larger
+    for t in range(8):
+        scale = 100.0 if t >= 4 else 1.0
+        obs, act = rng.random((2, 1)), rng.random((2, 1))
+        logp, rew, cost, val, cval = (rng.random(2) for _ in range(5))
+        buf.store(obs, act, logp, rew * scale, cost, val, cval)
+        buf.set_next(t, rng.random(2), rng.random(2), np.full(2, t in (3, 7)))  # 2 episodes
+    data = {k: v.copy() for k, v in buf.data.items()}
+    pooled = buf.finish(0.99, 0.97, 0.99, 0.97)
+    buf.data, buf.t = data, 8
+    split = buf.finish(0.99, 0.97, 0.99, 0.97, groups)
+    small = torch.as_tensor(groups.reshape(-1) == 0)
+    for rows in (small, ~small):
+        assert float(split["adv"][rows].mean()) == pytest.approx(0.0, abs=1e-5)
+        assert float(split["adv"][rows].std(unbiased=False)) == pytest.approx(1.0, abs=1e-3)
+        assert float(split["cadv"][rows].mean()) == pytest.approx(0.0, abs=1e-5)
+    assert float(pooled["adv"][small].std()) < 0.1  # pooled: the large rewards set the scale
+    assert torch.equal(split["ret"], pooled["ret"])
+
+
 def test_lagrange_rises_above_the_limit_falls_below_and_stays_non_negative():
     lag = Lagrange(cost_limit=25.0, penalty_init=1.0, lr=0.05)
     assert lag.penalty == pytest.approx(1.0, rel=1e-5)
@@ -153,7 +177,7 @@ def test_surrogate_equals_the_formula_on_a_hand_built_batch():
     surr_c = (ratio * cadv).mean()
     ent = 0.5 + 0.5 * math.log(2 * math.pi) + (-0.5)  # Gaussian entropy with log std -0.5
     expected = -(surr + 0.01 * ent - penalty * surr_c) / (1 + penalty)
-    assert float(loss) == pytest.approx(float(expected), rel=1e-5)
+    assert float(loss.detach()) == pytest.approx(float(expected), rel=1e-5)
     assert info["Entropy"] == pytest.approx(ent, rel=1e-5)
 
 
@@ -264,3 +288,78 @@ def test_the_initial_log_std_can_differ_per_action_dimension():
         ActorCritic(3, 3, (8,), (-1.0, 0.0))
     with pytest.raises(ValueError, match="must be finite"):
         PPOConfig(log_std_init_dims=(float("nan"),))
+
+
+def test_cloning_fits_the_mean_to_the_demonstrations_and_leaves_the_rest():
+    from safegrasp.algos import PPOLagrangian
+
+    torch.manual_seed(0)
+    learner = PPOLagrangian(3, 2, "cppo", PPOConfig(hidden_sizes=(16, 16)), 2, 2)
+    learner.freeze_experts([0])
+    obs = torch.cat([torch.randn(200, 2), torch.ones(200, 1)], 1)  # all rows: expert 1
+    act = torch.tanh(obs[:, :2] @ torch.tensor([[1.0, -0.5], [0.5, 1.0]]))
+    frozen = [p.clone() for p in learner.ac.pi.mu.members[0].parameters()]
+    critic = [p.clone() for p in learner.ac.v.parameters()]
+    log_std = learner.ac.pi.log_std.clone()
+    before, after = learner.clone(obs, act, iters=300, lr=1e-2)
+    assert after < 0.05 * before
+    with torch.no_grad():
+        assert ((learner.ac.pi.distribution(obs).mean - act) ** 2).sum(-1).mean() == pytest.approx(
+            after
+        )
+    assert unchanged(frozen, learner.ac.pi.mu.members[0].parameters())
+    assert unchanged(critic, learner.ac.v.parameters())
+    assert torch.equal(log_std, learner.ac.pi.log_std)
+    with pytest.raises(ValueError, match="200 and 3"):
+        learner.clone(obs, act[:3])
+
+
+def test_an_update_without_the_policy_trains_only_the_critics():
+    from safegrasp.algos import PPOLagrangian
+
+    torch.manual_seed(0)
+    learner = PPOLagrangian(2, 1, "cppo", PPOConfig(hidden_sizes=(8,), train_v_iters=5))
+    n = 16
+    batch = {
+        "obs": torch.randn(n, 2),
+        "act": torch.randn(n, 1),
+        "adv": torch.randn(n),
+        "cadv": torch.randn(n),
+        "ret": torch.randn(n),
+        "cret": torch.randn(n),
+    }
+    with torch.no_grad():
+        batch["logp"] = learner.ac.pi.log_prob(batch["obs"], batch["act"])
+    pi = [p.clone() for p in learner.ac.pi.parameters()]
+    v = [p.clone() for p in learner.ac.v.parameters()]
+    info = learner.update(batch, [30.0], policy=False)
+    assert info["StopIter"] == 0
+    assert unchanged(pi, learner.ac.pi.parameters())
+    assert not unchanged(v, learner.ac.v.parameters())
+    learner.update(batch, [30.0])
+    assert not unchanged(pi, learner.ac.pi.parameters())
+
+
+def test_the_demonstrations_weight_pulls_every_update_towards_them():
+    from safegrasp.algos import PPOLagrangian
+
+    torch.manual_seed(0)
+    obs, act = torch.randn(64, 3), torch.full((64, 2), 0.8)
+    batch = {"obs": torch.randn(32, 3), "act": torch.randn(32, 2), "adv": torch.randn(32)}
+    batch.update(cadv=torch.randn(32), ret=torch.randn(32), cret=torch.randn(32))
+    errors = {}
+    for weight in (0.0, 5.0):
+        torch.manual_seed(1)
+        learner = PPOLagrangian(
+            3, 2, "cppo", PPOConfig(hidden_sizes=(8,), target_kl=1.0, pi_lr=3e-3)
+        )
+        with torch.no_grad():
+            batch["logp"] = learner.ac.pi.log_prob(batch["obs"], batch["act"])
+        info = learner.update(batch, [1.0], demos=(obs, act, weight))
+        errors[weight] = info["DemoError"]
+    assert errors[5.0] < 0.5 * errors[0.0]
+
+
+def unchanged(before, params) -> bool:
+    """Whether every tensor of ``params`` still equals its copy in ``before``."""
+    return all(torch.equal(a, b) for a, b in zip(before, params, strict=True))

@@ -84,6 +84,19 @@ def test_resume_refuses_another_config(tmp_path):
         train(toy_config("ppo", tmp_path / "r", epochs=4), resume=True, progress=False)
 
 
+def test_a_linked_source_run_is_the_same_source(tmp_path):
+    from safegrasp.train import check_same_run
+
+    (tmp_path / "pick").mkdir()
+    (tmp_path / "link").symlink_to(tmp_path / "pick")
+    cfg = _lift_config(tmp_path / "r", 1)
+    saved = replace(cfg, init_from=str(tmp_path / "pick")).to_dict()
+    check_same_run(replace(cfg, init_from=str(tmp_path / "link")), saved, tmp_path)
+    (tmp_path / "other").mkdir()
+    with pytest.raises(ValueError, match="init_from"):
+        check_same_run(replace(cfg, init_from=str(tmp_path / "other")), saved, tmp_path)
+
+
 def test_a_finished_run_is_reused_only_for_its_own_config(tmp_path):
     from safegrasp.report.compare import ensure_run
 
@@ -365,6 +378,10 @@ def test_the_shipped_curriculum_configs_load():
     ppo = replace(reuse.ppo, mean_penalty=0.0, penalty_init=1.0, reward_scale=1.0)
     reward = replace(reuse.reward, place_height=route.reward.place_height)
     assert replace(reuse, policy="flat", goal_after_grip=False, ppo=ppo, reward=reward) == route
+    place_bc = TrainConfig.from_file(configs / "place_demos.toml")
+    held = {"start_near": 0.0, "start_air": 0.2, "hold_drift": 0.02}  # session 11's options
+    bc = {"demos": 100, "critic_warmup": 5}  # session 12's, with the per-phase advantages
+    assert place_bc == replace(reuse, **held, **bc, ppo=replace(reuse.ppo, adv_scope="expert"))
 
 
 def test_per_dimension_log_std_survives_the_saved_config(tmp_path):

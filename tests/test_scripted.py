@@ -35,3 +35,10 @@ def test_action_noise_is_seeded_and_costs_return():
     assert clean["success_rate"] == 1.0 and noisy["mean_return"] < clean["mean_return"]
     with pytest.raises(ValueError, match="action_noise=-0.1"):
         run_scripted("safegrasp/PandaLift-v0", "cube", episodes=1, action_noise=-0.1)
+
+
+def test_scripted_place_carries_from_a_held_start():
+    result = run_scripted(
+        "safegrasp/PandaPlace-v0", "cube", episodes=2, seed=300, start_holding=1.0
+    )
+    assert result["success_rate"] == 1.0, result

@@ -74,13 +74,19 @@ class RolloutBuffer:
         self.data["next_cval"][t, envs] = np.asarray(next_cval)[envs]
 
     def finish(
-        self, gamma: float, lam: float, cost_gamma: float, cost_lam: float
+        self,
+        gamma: float,
+        lam: float,
+        cost_gamma: float,
+        cost_lam: float,
+        groups: np.ndarray | None = None,
     ) -> dict[str, torch.Tensor]:
         """Advantages and returns, flattened to tensors of batch size ``steps * num_envs``.
 
         Reward advantages are standardised; cost advantages only centred (as in
-        safety-starter-agents). Value targets are the bootstrapped discounted
-        returns (rewards-to-go), as in that reference.
+        safety-starter-agents), over the batch or, with ``groups`` (an integer per
+        row, shape ``(steps, num_envs)``), within each group. Value targets are the
+        bootstrapped discounted returns (rewards-to-go), as in that reference.
         """
         if self.t != self.steps:
             raise RuntimeError(
@@ -91,8 +97,12 @@ class RolloutBuffer:
         cadv = compute_gae(d["cost"], d["cval"], d["next_cval"], ends, cost_gamma, cost_lam)
         ret = compute_gae(d["rew"], d["val"], d["next_val"], ends, gamma, 1.0) + d["val"]
         cret = compute_gae(d["cost"], d["cval"], d["next_cval"], ends, cost_gamma, 1.0) + d["cval"]
-        adv = (adv - adv.mean()) / (adv.std() + 1e-8)
-        cadv = cadv - cadv.mean()
+        keys = np.zeros(adv.shape, dtype=int) if groups is None else np.asarray(groups)
+        adv, cadv = adv.copy(), cadv.copy()
+        for key in np.unique(keys):
+            rows = keys == key
+            adv[rows] = (adv[rows] - adv[rows].mean()) / (adv[rows].std() + 1e-8)
+            cadv[rows] = cadv[rows] - cadv[rows].mean()
         n = self.steps * self.num_envs
         batch = {
             "obs": torch.as_tensor(self.obs.reshape(n, -1)),

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 ALGOS = ("ppo", "cppo", "pid")
 """ppo: penalty frozen at zero; cppo: PPO-Lagrangian (the paper's cPPO); pid: PID-Lagrangian."""
 COST_SURROGATES = ("unclipped", "clipped")
+ADV_SCOPES = ("batch", "expert")
 
 
 @dataclass(frozen=True)
@@ -70,6 +71,11 @@ class PPOConfig:
     """Full-batch critic steps per epoch."""
     cost_surrogate: str = "unclipped"
     """"unclipped" (the reference: mean of ratio * cost advantage) or "clipped" (PPO-style)."""
+    adv_scope: str = "batch"
+    """Over what the reward advantages are standardised (and the cost advantages centred):
+    "batch", the reference's, or "expert" (ours): each expert's rows on their own, as
+    separate PPO learners would, so that one phase's advantage scale does not set
+    another's step size (with one network the two are the same)."""
     cost_window: int = 1
     """Epochs of completed-episode costs averaged for J_c; 1 is the reference's per-epoch mean."""
     pid_kp: float = 0.1
@@ -121,6 +127,8 @@ class PPOConfig:
             raise ValueError(f"hidden_sizes={self.hidden_sizes!r} must be positive layer widths")
         if not all(math.isfinite(v) for v in self.log_std_init_dims):
             raise ValueError(f"log_std_init_dims={self.log_std_init_dims!r} must be finite")
+        if self.adv_scope not in ADV_SCOPES:
+            raise ValueError(f"adv_scope={self.adv_scope!r}; allowed: {list(ADV_SCOPES)}")
         if self.cost_surrogate not in COST_SURROGATES:
             raise ValueError(
                 f"cost_surrogate={self.cost_surrogate!r}; allowed: {list(COST_SURROGATES)}"

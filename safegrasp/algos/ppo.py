@@ -21,7 +21,7 @@ import torch
 
 from safegrasp.algos.config import ALGOS, PPOConfig
 from safegrasp.algos.lagrange import FrozenPenalty, Lagrange, PIDLagrange
-from safegrasp.algos.networks import ActorCritic
+from safegrasp.algos.networks import ActorCritic, expert_index
 
 
 def policy_loss(
@@ -57,6 +57,17 @@ def policy_loss(
             "ClipFrac": float(((ratio - 1).abs() > cfg.clip_ratio).float().mean()),
         }
     return -objective, info
+
+
+def demo_error(ac: ActorCritic, obs: torch.Tensor, act: torch.Tensor) -> torch.Tensor:
+    """Behaviour cloning's loss: the squared distance of the policy's mean at ``obs``
+    from a demonstrator's actions ``act``, summed over the action, averaged over rows."""
+    return ((ac.pi.mu(obs) - act) ** 2).sum(-1).mean()
+
+
+Demos = tuple[torch.Tensor, torch.Tensor, float]
+"""Demonstration rows for an update: observations, actions, and the weight of their
+:func:`demo_error` in the policy's loss."""
 
 
 def make_multiplier(algo: str, cfg: PPOConfig):
@@ -114,14 +125,53 @@ class PPOLagrangian:
             mask[k] = 0.0
         pi.log_std.register_hook(lambda grad: grad * mask)
 
+    def adv_groups(self, obs: np.ndarray) -> np.ndarray | None:
+        """The groups :meth:`RolloutBuffer.finish` standardises advantages within, for
+        observations ``obs`` (..., obs_dim): each row's expert with ``adv_scope``
+        "expert" and expert networks, else None (the whole batch)."""
+        pi = self.ac.pi
+        if self.cfg.adv_scope != "expert" or not hasattr(pi.mu, "members"):
+            return None
+        return expert_index(torch.as_tensor(obs), pi.mu.column, len(pi.mu.members)).numpy()
+
     @property
     def penalty(self) -> float:
         return float(self.multiplier.penalty)
 
+    def clone(
+        self, obs: torch.Tensor, act: torch.Tensor, iters: int = 500, lr: float = 1e-3
+    ) -> tuple[float, float]:
+        """Behaviour cloning: fit the policy's mean at ``obs`` (n, obs_dim) to ``act``
+        (n, act_dim), a demonstrator's actions, by ``iters`` full-batch Adam steps on the
+        squared error; the log std, the critics and the policy optimiser stay as they
+        are (frozen experts too). Returns the mean squared error before and after."""
+        if obs.shape[0] != act.shape[0] or obs.shape[0] == 0:
+            raise ValueError(
+                f"clone needs as many actions as observations, >= 1; got "
+                f"{obs.shape[0]} and {act.shape[0]}"
+            )
+        params = [p for p in self.ac.pi.mu.parameters() if p.requires_grad]
+        opt = torch.optim.Adam(params, lr=lr)
+        with torch.no_grad():
+            before = float(demo_error(self.ac, obs, act))
+        for _ in range(iters):
+            opt.zero_grad()
+            demo_error(self.ac, obs, act).backward()
+            opt.step()
+        with torch.no_grad():
+            return before, float(demo_error(self.ac, obs, act))
+
     def update(
-        self, batch: dict[str, torch.Tensor], episode_costs: list[float]
+        self,
+        batch: dict[str, torch.Tensor],
+        episode_costs: list[float],
+        policy: bool = True,
+        demos: Demos | None = None,
     ) -> dict[str, float]:
-        """One epoch's update; ``episode_costs`` are the epoch's completed episodes' costs."""
+        """One epoch's update; ``episode_costs`` are the epoch's completed episodes' costs.
+        ``policy`` False leaves the policy as it is (a critic warm-up): only the critics
+        and the multiplier learn. ``demos`` adds its rows' :func:`demo_error`, weighted, to
+        every policy step's loss (behaviour cloning alongside PPO, as DAPG does)."""
         cfg = self.cfg
         if episode_costs:
             self.cost_history.append(float(np.mean(episode_costs)))
@@ -131,17 +181,21 @@ class PPOLagrangian:
 
         with torch.no_grad():
             loss_pi_old, _ = policy_loss(self.ac, batch, penalty, cfg)
-        stop_iter = cfg.train_pi_iters
-        for i in range(cfg.train_pi_iters):
+        stop_iter = cfg.train_pi_iters if policy else 0
+        for i in range(stop_iter):
             self.pi_opt.zero_grad()
             loss, info = policy_loss(self.ac, batch, penalty, cfg)
             if info["KL"] > cfg.kl_stop_factor * cfg.target_kl:
                 stop_iter = i
                 break
+            if demos is not None:
+                loss = loss + demos[2] * demo_error(self.ac, demos[0], demos[1])
             loss.backward()
             self.pi_opt.step()
         with torch.no_grad():
             loss_pi, info = policy_loss(self.ac, batch, penalty, cfg)
+            if demos is not None:
+                info["DemoError"] = float(demo_error(self.ac, demos[0], demos[1]))
 
         for _ in range(cfg.train_v_iters):
             self.vf_opt.zero_grad()

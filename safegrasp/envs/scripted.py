@@ -5,7 +5,10 @@ Grasp Mechanics ablation, and the default policy of ``safegrasp render``. It
 cruises at a fixed height above the obstacle, descends on the grasp point,
 closes, waits for the grasp flag, lifts, and for the place task carries the
 object to the goal and lets go. A grasp that is not flagged within
-``close_timeout`` steps is abandoned and retried.
+``close_timeout`` steps is abandoned and retried; an episode that starts with
+the object already held (the training starts ``start_holding``, ``start_air``,
+...) goes straight to the lift. It is also the demonstrator of
+:mod:`safegrasp.demos`.
 """
 
 from __future__ import annotations
@@ -65,6 +68,8 @@ class ScriptedGrasp:
         flag = obs[self.idx["grasp_flag"]] > 0.5
         horiz = float(np.linalg.norm(ee[:2] - target[:2]))
         self.timer += 1
+        if self.stage == "approach" and flag:
+            self.stage, self.timer = "lift", 0  # a held start: the object is in the hand
         if self.stage == "approach":
             if horiz > 0.01:
                 if ee[2] < CRUISE_HEIGHT - 0.02 and horiz > 0.03:

@@ -1,0 +1,147 @@
+"""Behaviour cloning from the scripted controller: a policy's first guess (ours).
+
+The paper learns every phase from scratch. Our Place carries that do so often
+commit, in their first epochs, to a direction that pins the object against a
+wall of the workspace, and the later signal cannot move them (README,
+"Exploring starts and a held grip"). ``TrainConfig.demos`` > 0 starts a fresh
+run instead with the policy's mean fitted to what
+:class:`~safegrasp.envs.scripted.ScriptedGrasp` does in the states it visits:
+``demos`` episodes in the training envs (their start curricula included), each
+action executed with Gaussian noise of ``demo_noise`` added, while the label is
+the controller's own, noise-free action (DART, Laskey et al. 2017: the noise
+shows the demonstrator its own mistakes to correct). Only the rows of the
+phases that learn are fitted (not the frozen ones of ``freeze_reused``). The
+demonstration steps count as the run's environment steps and their cost as
+its cost. cPPO then trains from that policy as from any other;
+``TrainConfig.critic_warmup`` epochs first let only the critics learn, so the
+first policy updates follow a critic that has seen the cloned policy. With
+``TrainConfig.demo_weight`` > 0 the cloning goes on alongside: every policy step
+of every epoch also descends ``demo_weight * demo_decay ** epoch`` times the
+squared error on the same rows (DAPG, Rajeswaran et al. 2018, with a squared
+error for the log-likelihood; the rows live in the checkpoint, so a resumed run
+uses the same ones).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+import torch
+
+from safegrasp.config import TrainConfig
+from safegrasp.envs import task_of
+from safegrasp.envs.phases import PHASES
+from safegrasp.envs.scripted import ScriptedGrasp
+
+if TYPE_CHECKING:
+    from safegrasp.algos import PPOLagrangian, RunningNormalizer
+
+DEMO_SEED = 7_000_000
+"""Offset of the demonstration episodes' reset seeds from the run's seed (apart
+from the training epochs' and the evaluation's seeds)."""
+
+
+@dataclass
+class Demos:
+    """The demonstrations' rows: raw observations, the controller's actions, phases."""
+
+    obs: np.ndarray
+    act: np.ndarray
+    phase: np.ndarray
+    steps: int
+    cost: float
+    successes: int
+
+
+def collect(cfg: TrainConfig, episodes: int, noise: float) -> Demos:
+    """Run the scripted controller for ``episodes`` episodes in one training env of
+    ``cfg`` (seeded from ``cfg.seed``), executing its actions with noise ``noise``
+    (``TrainConfig`` has checked that the env and observation suit the controller)."""
+    from safegrasp.envs.observation import index
+    from safegrasp.train import make_env
+
+    env = make_env(cfg, training=True)
+    expert = ScriptedGrasp("full", task_of(cfg.env))
+    rng = np.random.default_rng(cfg.seed + DEMO_SEED)
+    column = index("full")["phase"]
+    obs_rows, act_rows = [], []
+    steps, cost, successes = 0, 0.0, 0
+    try:
+        for i in range(episodes):
+            obs, _ = env.reset(seed=cfg.seed + DEMO_SEED + i)
+            expert.reset()
+            done, info = False, {}
+            while not done:
+                action = expert(obs)
+                obs_rows.append(obs)
+                act_rows.append(action)
+                noisy = np.clip(action + rng.normal(0.0, noise, action.shape), -1.0, 1.0)
+                obs, _, terminated, truncated, info = env.step(noisy.astype(np.float32))
+                steps += 1
+                cost += float(info["cost"])
+                done = terminated or truncated
+            successes += int(info.get("is_success", False))
+    finally:
+        env.close()
+    obs_arr = np.asarray(obs_rows, dtype=np.float32)
+    return Demos(
+        obs=obs_arr,
+        act=np.asarray(act_rows, dtype=np.float32),
+        phase=np.round(obs_arr[:, column]).astype(int),
+        steps=steps,
+        cost=cost,
+        successes=successes,
+    )
+
+
+def clone_demos(
+    cfg: TrainConfig,
+    learner: PPOLagrangian,
+    norm: RunningNormalizer | None,
+    frozen: list[str],
+) -> tuple[dict[str, float], tuple[np.ndarray, np.ndarray]]:
+    """Collect ``cfg.demos`` demonstrations and fit ``learner``'s policy to the rows of
+    every phase not in ``frozen``; the normaliser first folds in all their
+    observations, as a rollout would. Returns what to log, and the fitted rows (raw
+    observations, actions) for :func:`demo_batch`."""
+    demos = collect(cfg, cfg.demos, cfg.demo_noise)
+    if norm is not None:
+        norm.update(demos.obs)
+    keep = ~np.isin(demos.phase, [PHASES.index(p) for p in frozen])
+    if not keep.any():
+        raise ValueError(
+            f"the {cfg.demos} demonstration episodes reached none of the phases that learn "
+            f"(frozen: {frozen}); raise demos or add the start curricula that reach them"
+        )
+    obs = demos.obs[keep]
+    x = torch.as_tensor(norm(obs) if norm is not None else obs)
+    act = demos.act[keep]
+    before, after = learner.clone(x, torch.as_tensor(act), iters=cfg.demo_iters)
+    log = {
+        "episodes": cfg.demos,
+        "steps": demos.steps,
+        "cost": demos.cost,
+        "success_rate": demos.successes / cfg.demos,
+        "rows_fitted": int(keep.sum()),
+        "mse_before": before,
+        "mse_after": after,
+    }
+    return log, (obs, act)
+
+
+def demo_batch(
+    cfg: TrainConfig,
+    rows: tuple[np.ndarray, np.ndarray],
+    norm: RunningNormalizer | None,
+    epoch: int,
+):
+    """The demonstration rows for ``epoch``'s update (``PPOLagrangian.update``'s
+    ``demos``): observations scaled by the normaliser as it is now, the actions, and
+    the weight ``demo_weight * demo_decay ** epoch``; None while that is 0."""
+    weight = cfg.demo_weight * cfg.demo_decay**epoch
+    if not weight:
+        return None
+    obs = norm(rows[0]) if norm is not None else rows[0]
+    return torch.as_tensor(obs), torch.as_tensor(rows[1]), weight

@@ -1,0 +1,105 @@
+"""Behaviour cloning from the scripted controller before cPPO (safegrasp.demos)."""
+
+import json
+
+import numpy as np
+import pytest
+from test_algos import unchanged
+
+from safegrasp.algos import PPOConfig, PPOLagrangian
+from safegrasp.demos import clone_demos, collect
+from safegrasp.envs.phases import PHASES
+from safegrasp.logger import read_csv
+from safegrasp.train import TrainConfig, train
+
+
+def _config(run_dir, epochs=1, **kw):
+    base = dict(
+        env="safegrasp/PandaLift-v0",
+        obs_mode="full",
+        normalize_obs=True,
+        epochs=epochs,
+        steps_per_epoch=100,
+        max_ep_len=60,
+        num_envs=2,
+        vector="sync",
+        run_dir=str(run_dir),
+        tensorboard=False,
+        demos=2,
+        demo_iters=200,
+        critic_warmup=1,
+        ppo=PPOConfig(train_pi_iters=5, train_v_iters=5),
+    )
+    return TrainConfig(**{**base, **kw})
+
+
+def test_demonstrations_label_with_the_clean_action_and_execute_a_noisy_one():
+    cfg = _config("unused")
+    clean, noisy = collect(cfg, 1, 0.0), collect(cfg, 1, 0.5)
+    np.testing.assert_array_equal(clean.obs[0], noisy.obs[0])  # the same seeded reset
+    assert clean.steps == len(clean.obs) == len(clean.act) and clean.successes == 1
+    assert np.all(np.abs(noisy.act) <= 1.0)
+    assert not np.array_equal(clean.obs[5:], noisy.obs[5 : len(clean.obs)])  # noise moved it
+    again = collect(cfg, 1, 0.5)
+    np.testing.assert_array_equal(noisy.obs, again.obs)  # seeded
+
+
+def test_a_run_starts_from_the_cloned_policy_and_counts_the_demo_steps(tmp_path):
+    train(_config(tmp_path / "run"), progress=False)
+    cloned = json.loads((tmp_path / "run" / "demos.json").read_text())
+    assert cloned["rows_fitted"] == cloned["steps"] > 0  # flat: every row learns
+    assert cloned["mse_after"] < 0.5 * cloned["mse_before"]
+    row = read_csv(tmp_path / "run" / "progress.csv")[0]
+    assert int(row["TotalEnvInteracts"]) == cloned["steps"] + 100
+    assert int(row["StopIter"]) == 0  # the critic warm-up left the cloned policy
+
+
+def test_a_run_with_demonstrations_resumes_without_repeating_them(tmp_path):
+    kw = {"demo_weight": 0.5, "demo_decay": 0.9}  # the rows come back from the checkpoint
+    train(_config(tmp_path / "full", epochs=3, **kw), progress=False)
+    train(_config(tmp_path / "part", epochs=2, **kw), progress=False)
+    train(_config(tmp_path / "part", epochs=3, **kw), resume=True, progress=False)
+    full = (tmp_path / "full" / "progress.csv").read_text()
+    assert full == (tmp_path / "part" / "progress.csv").read_text()
+    assert "DemoError" in full.splitlines()[0]
+
+
+def test_only_the_phases_that_learn_are_fitted():
+    cfg = _config(
+        "unused",
+        env="safegrasp/PandaPlace-v0",
+        policy="hierarchical",
+        start_holding=1.0,
+        max_ep_len=40,
+        demos=1,
+    )
+    learner = PPOLagrangian(*_dims(cfg), cfg.algo, cfg.ppo, *cfg.experts)
+    learner.freeze_experts([0, 1])
+    frozen = [p.clone() for p in learner.ac.pi.mu.members[0].parameters()]
+    out, (obs, act) = clone_demos(
+        cfg, learner, cfg.normalizer(_dims(cfg)[0]), ["approach", "grasp"]
+    )
+    assert 0 < out["rows_fitted"] == len(obs) == len(act) <= out["steps"]
+    assert set(np.round(obs[:, cfg.experts[1]]).astype(int)) <= {3, 4}  # carry, release
+    assert unchanged(frozen, learner.ac.pi.mu.members[0].parameters())
+    with pytest.raises(ValueError, match="reached none of the phases"):
+        clone_demos(cfg, learner, None, list(PHASES))
+
+
+def _dims(cfg):
+    from safegrasp.train import make_env
+
+    env = make_env(cfg)
+    dims = env.observation_space.shape[0], env.action_space.shape[0]
+    env.close()
+    return dims
+
+
+def test_demonstrations_need_the_full_observation():
+    with pytest.raises(ValueError, match="demos=3 needs a safegrasp env with obs_mode='full'"):
+        TrainConfig(demos=3)
+    bads = [{"demos": -1}, {"critic_warmup": 1.5}, {"demo_noise": -0.1}, {"demo_iters": 0}]
+    bads += [{"demo_weight": -1.0}, {"demo_decay": 1.5}]
+    for bad in bads:
+        with pytest.raises(ValueError, match=next(iter(bad))):
+            TrainConfig(**bad)

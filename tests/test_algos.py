@@ -195,7 +195,7 @@ def test_the_mean_penalty_charges_only_the_excess_over_the_action_bound():
     off, _ = policy_loss(ac, batch, 0.0, PPOConfig(ent_reg=0.0))
     on, _ = policy_loss(ac, batch, 0.0, PPOConfig(ent_reg=0.0, mean_penalty=2.0))
     excess = torch.relu(shifted.abs() - 1.0).pow(2).sum(-1).mean()
-    assert float(excess) > 1.0 and float(on - off) == pytest.approx(2.0 * float(excess), rel=1e-5)
+    assert float(excess) > 1.0 and float((on - off).detach()) == pytest.approx(2.0 * float(excess), rel=1e-5)
     with pytest.raises(ValueError, match="mean_penalty=-1"):
         PPOConfig(mean_penalty=-1)
 
@@ -282,7 +282,7 @@ def test_the_initial_log_std_can_differ_per_action_dimension():
     std = ac.pi.distribution(torch.zeros(1, 3)).stddev[0]
     assert torch.allclose(std, torch.tensor([math.exp(-1), math.exp(-1), 1.0]))
     experts = ActorCritic(3, 3, (8,), cfg.initial_log_std, experts=2, expert_column=2)
-    assert experts.pi.log_std.shape == (2, 3) and float(experts.pi.log_std[1, 2]) == 0.0
+    assert experts.pi.log_std.shape == (2, 3) and float(experts.pi.log_std[1, 2].detach()) == 0.0
     assert PPOConfig(log_std_init=-0.7).initial_log_std == -0.7  # empty: the scalar
     with pytest.raises(ValueError, match=r"log_std_init_dims=\[-1.0, 0.0\] has 2 values"):
         ActorCritic(3, 3, (8,), (-1.0, 0.0))

@@ -195,7 +195,9 @@ def test_the_mean_penalty_charges_only_the_excess_over_the_action_bound():
     off, _ = policy_loss(ac, batch, 0.0, PPOConfig(ent_reg=0.0))
     on, _ = policy_loss(ac, batch, 0.0, PPOConfig(ent_reg=0.0, mean_penalty=2.0))
     excess = torch.relu(shifted.abs() - 1.0).pow(2).sum(-1).mean()
-    assert float(excess) > 1.0 and float((on - off).detach()) == pytest.approx(2.0 * float(excess), rel=1e-5)
+    assert float(excess) > 1.0 and float((on - off).detach()) == pytest.approx(
+        2.0 * float(excess), rel=1e-5
+    )
     with pytest.raises(ValueError, match="mean_penalty=-1"):
         PPOConfig(mean_penalty=-1)
 

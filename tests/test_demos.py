@@ -1,12 +1,14 @@
 """Behaviour cloning from the scripted controller before cPPO (safegrasp.demos)."""
 
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
 from test_algos import unchanged
+from test_learning import _lift_config
 
-from safegrasp.algos import PPOConfig, PPOLagrangian
+from safegrasp.algos import PPOLagrangian
 from safegrasp.demos import clone_demos, collect
 from safegrasp.envs.phases import PHASES
 from safegrasp.logger import read_csv
@@ -14,23 +16,9 @@ from safegrasp.train import TrainConfig, train
 
 
 def _config(run_dir, epochs=1, **kw):
-    base = dict(
-        env="safegrasp/PandaLift-v0",
-        obs_mode="full",
-        normalize_obs=True,
-        epochs=epochs,
-        steps_per_epoch=100,
-        max_ep_len=60,
-        num_envs=2,
-        vector="sync",
-        run_dir=str(run_dir),
-        tensorboard=False,
-        demos=2,
-        demo_iters=200,
-        critic_warmup=1,
-        ppo=PPOConfig(train_pi_iters=5, train_v_iters=5),
-    )
-    return TrainConfig(**{**base, **kw})
+    """test_learning's small Lift run, flat, with two demonstration episodes."""
+    base = replace(_lift_config(run_dir, epochs, policy="flat"), max_ep_len=60)
+    return replace(base, **{"demos": 2, "demo_iters": 200, "critic_warmup": 1, **kw})
 
 
 def test_demonstrations_label_with_the_clean_action_and_execute_a_noisy_one():

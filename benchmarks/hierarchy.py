@@ -85,11 +85,10 @@ def run_one(
     """One run's row; ``reuse`` (flat or hierarchical), for hierarchical Place: start
     from the same seed's pick run of that policy (``bases["pick"]``, in ``pick_dir``,
     default ``out``), frozen."""
-    cfg = config(
-        bases[task], task, policy, seed, steps, (pick_dir or out) if task == "pick" else out
-    )
+    picks = pick_dir or out
+    cfg = config(bases[task], task, policy, seed, steps, picks if task == "pick" else out)
     if reuse and task == "place" and policy == "hierarchical":
-        pick = config(bases["pick"], "pick", reuse, seed, steps, pick_dir or out)
+        pick = config(bases["pick"], "pick", reuse, seed, steps, picks)
         source = ensure_run(pick, [pick.object], episodes, eval_seed=10_000, progress=False)
         cfg = replace(
             cfg,

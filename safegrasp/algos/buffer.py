@@ -98,7 +98,6 @@ class RolloutBuffer:
         ret = compute_gae(d["rew"], d["val"], d["next_val"], ends, gamma, 1.0) + d["val"]
         cret = compute_gae(d["cost"], d["cval"], d["next_cval"], ends, cost_gamma, 1.0) + d["cval"]
         keys = np.zeros(adv.shape, dtype=int) if groups is None else np.asarray(groups)
-        adv, cadv = adv.copy(), cadv.copy()
         for key in np.unique(keys):
             rows = keys == key
             adv[rows] = (adv[rows] - adv[rows].mean()) / (adv[rows].std() + 1e-8)

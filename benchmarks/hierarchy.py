@@ -20,11 +20,16 @@ per episode.
         [--reuse-policy flat|hierarchical]   (that pick run's policy; default hierarchical)
         [--pick-dir DIR]  (where those pick runs are; default --out)
 
-Session 9's table (README, "Place by frozen skill reuse"), with and without
-``--reuse-policy flat``:
+Session 13's table (README, "Per-phase advantages by default"), Place on the
+hierarchical picks:
 
     python benchmarks/hierarchy.py --lift-config configs/lift_hold.toml \
-        --place-config configs/place_reuse.toml --reuse configs/pick_place.toml
+        --place-config configs/place_demos.toml --reuse configs/pick_place.toml \
+        --out runs/s13/bench
+
+(session 9's, "Place by frozen skill reuse", was ``--place-config
+configs/place_reuse.toml``, with and without ``--reuse-policy flat``; its
+hierarchical runs used the batch-wide standardisation, the default until session 13).
 """
 
 from __future__ import annotations

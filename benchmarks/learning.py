@@ -14,6 +14,7 @@ when only its speed is wanted).
 
     python benchmarks/learning.py [--seeds 3] [--steps 200000] [--out runs/compare]
         [--config FILE]   (a TrainConfig file, as for ``safegrasp train --config``)
+        [--policy flat|hierarchical]   (instead of the config's)
         [--episodes 40] [--algos ppo cppo pid]
     python benchmarks/learning.py --speed-only --sb3-steps 10000 --repeats 3
         (the speed alone: SB3's PPO and ours, interleaved, medians)
@@ -113,6 +114,12 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=40, help="evaluation episodes per run")
     parser.add_argument("--config", default="", help="base TrainConfig file (default: paper's)")
     parser.add_argument(
+        "--policy",
+        choices=("flat", "hierarchical"),
+        default="",
+        help="the policy of every run (default: the config's)",
+    )
+    parser.add_argument(
         "--sb3-steps",
         type=int,
         default=0,
@@ -121,13 +128,17 @@ def main() -> None:
     args = parser.parse_args()
     out = Path(args.out)
     base = TrainConfig.from_file(args.config) if args.config else TrainConfig()
+    base = replace(base, policy=args.policy or base.policy)
     table = {}
     for algo in [] if args.speed_only else args.algos:
         table[algo] = [
             ours(base, algo, s, args.steps, out, args.episodes) for s in range(args.seeds)
         ]
     if table:
-        print(f"{base.env}, cube, {args.steps} steps, seeds 0..{args.seeds - 1}, 2 envs\n")
+        print(
+            f"{base.env}, cube, {base.policy} policy, {args.steps} steps, "
+            f"seeds 0..{args.seeds - 1}, 2 envs\n"
+        )
         print(
             "| algorithm | final success (last 10 epochs) | AverageEpCost (last 10) | CostRate | "
             "wall time (s) | steps/s (rollout) | eval success | eval mean cost |"

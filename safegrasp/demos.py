@@ -10,7 +10,10 @@ run instead with the policy's mean fitted to what
 action executed with Gaussian noise of ``demo_noise`` added, while the label is
 the controller's own, noise-free action (DART, Laskey et al. 2017: the noise
 shows the demonstrator its own mistakes to correct). Only the rows of the
-phases that learn are fitted (not the frozen ones of ``freeze_reused``). The
+phases that start fresh are fitted: not those ``init_from`` gave the run, frozen
+(``freeze_reused``) or not, whose learned skill a fit to the demonstrator would
+overwrite (and ScriptedGrasp's approach and grasp clone badly: README, "A cloned
+start and per-phase advantages"). The
 demonstration steps count as the run's environment steps and their cost as
 its cost. cPPO then trains from that policy as from any other;
 ``TrainConfig.critic_warmup`` epochs first let only the critics learn, so the
@@ -100,20 +103,20 @@ def clone_demos(
     cfg: TrainConfig,
     learner: PPOLagrangian,
     norm: RunningNormalizer | None,
-    frozen: list[str],
+    reused: list[str],
 ) -> tuple[dict[str, float], tuple[np.ndarray, np.ndarray]]:
     """Collect ``cfg.demos`` demonstrations and fit ``learner``'s policy to the rows of
-    every phase not in ``frozen``; the normaliser first folds in all their
-    observations, as a rollout would. Returns what to log, and the fitted rows (raw
+    every phase not in ``reused`` (the phases ``init_from`` gave); the normaliser first
+    folds in all their observations, as a rollout would. Returns what to log, and the fitted rows (raw
     observations, actions) for :func:`demo_batch`."""
     demos = collect(cfg, cfg.demos, cfg.demo_noise)
     if norm is not None:
         norm.update(demos.obs)
-    keep = ~np.isin(demos.phase, [PHASES.index(p) for p in frozen])
+    keep = ~np.isin(demos.phase, [PHASES.index(p) for p in reused])
     if not keep.any():
         raise ValueError(
-            f"the {cfg.demos} demonstration episodes reached none of the phases that learn "
-            f"(frozen: {frozen}); raise demos or add the start curricula that reach them"
+            f"the {cfg.demos} demonstration episodes reached none of the phases to fit "
+            f"(reused: {reused}); raise demos or add the start curricula that reach them"
         )
     obs = demos.obs[keep]
     x = torch.as_tensor(norm(obs) if norm is not None else obs)

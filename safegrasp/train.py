@@ -64,10 +64,14 @@ def _make_vector(cfg: TrainConfig) -> gym.vector.VectorEnv:
 def check_same_run(cfg: TrainConfig, saved: dict, path: Path, finished: bool = False) -> None:
     """Raise unless ``saved`` (a run's stored config) is ``cfg`` up to what a resume may
     change (output options, and the epochs unless the run is ``finished`` and reused);
-    ``init_from`` paths count as the same where they resolve to the same directory."""
+    ``init_from`` paths count as the same where they resolve to the same directory, and
+    ``ppo.adv_scope`` is not compared for a flat policy (one network: it changes nothing;
+    runs saved before its default changed still resume and are reused)."""
     mine, theirs = cfg.to_dict(), TrainConfig.from_dict(saved).to_dict()  # defaults filled in
     for d in (mine, theirs):  # one source run, however its path is spelled (a link, ./)
         d["init_from"] = str(Path(d["init_from"]).resolve()) if d["init_from"] else ""
+        if d["policy"] == "flat":
+            d["ppo"].pop("adv_scope")
     may_change = ("run_dir", "tensorboard", "vector", "torch_threads")
     for key in may_change if finished else (*may_change, "epochs"):
         mine.pop(key, None)
@@ -103,20 +107,20 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
     learner = PPOLagrangian(obs_dim, act_dim, cfg.algo, cfg.ppo, *cfg.experts)
     norm = cfg.normalizer(obs_dim)
     totals = {"steps": 0, "cost": 0.0, "faults": 0}
+    reused = []
     if state is None and cfg.init_from:
-        reuse_phases(cfg, learner, norm, obs_dim, act_dim)
+        reused = reuse_phases(cfg, learner, norm, obs_dim, act_dim)
     elif state is not None:
         learner.load_state_dict(state["learner"])
         if norm is not None:
             norm.load_state_dict(state["obs_norm"])
         torch.set_rng_state(state["torch_rng"])
         totals = dict(state["totals"])
-    frozen = []
     if cfg.freeze_reused:  # on a resumed run too: the checkpoint holds no frozen flags
-        frozen = freeze_reused(cfg, learner, norm)
+        freeze_reused(cfg, learner, norm)
     demos = None  # the cloned rows (raw observations, actions) while demo_weight uses them
     if state is None and cfg.demos:
-        cloned, rows = clone_demos(cfg, learner, norm, frozen)
+        cloned, rows = clone_demos(cfg, learner, norm, reused)
         demos = rows if cfg.demo_weight else None
         totals["steps"] += cloned["steps"]
         totals["cost"] += cloned["cost"]

@@ -12,6 +12,7 @@ from safegrasp.algos import (
     Lagrange,
     PIDLagrange,
     PPOConfig,
+    PPOLagrangian,
     RolloutBuffer,
     compute_gae,
     policy_loss,
@@ -115,6 +116,17 @@ def test_advantages_can_be_standardised_within_each_group():
         assert float(split["cadv"][rows].mean()) == pytest.approx(0.0, abs=1e-5)
     assert float(pooled["adv"][small].std()) < 0.1  # pooled: the large rewards set the scale
     assert torch.equal(split["ret"], pooled["ret"])
+
+
+def test_the_learner_groups_rows_by_expert_only_with_expert_networks():
+    obs = np.array([[0.3, 0.0], [0.1, 2.0], [0.7, 1.0]], dtype=np.float32)  # column 1: expert
+    tree = PPOLagrangian(2, 1, "cppo", PPOConfig(hidden_sizes=(8,)), 3, 1)
+    assert tree.cfg.adv_scope == "expert"  # the default
+    np.testing.assert_array_equal(tree.adv_groups(obs), [0, 2, 1])
+    flat = PPOLagrangian(2, 1, "cppo", PPOConfig(hidden_sizes=(8,)))
+    assert flat.adv_groups(obs) is None  # one network: the whole batch, as the reference
+    batch = PPOLagrangian(2, 1, "cppo", PPOConfig(hidden_sizes=(8,), adv_scope="batch"), 3, 1)
+    assert batch.adv_groups(obs) is None
 
 
 def test_lagrange_rises_above_the_limit_falls_below_and_stays_non_negative():

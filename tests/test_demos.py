@@ -52,7 +52,7 @@ def test_a_run_with_demonstrations_resumes_without_repeating_them(tmp_path):
     assert "DemoError" in full.splitlines()[0]
 
 
-def test_only_the_phases_that_learn_are_fitted():
+def test_only_the_phases_that_start_fresh_are_fitted():
     cfg = _config(
         "unused",
         env="safegrasp/PandaPlace-v0",
@@ -62,16 +62,38 @@ def test_only_the_phases_that_learn_are_fitted():
         demos=1,
     )
     learner = PPOLagrangian(*_dims(cfg), cfg.algo, cfg.ppo, *cfg.experts)
-    learner.freeze_experts([0, 1])
-    frozen = [p.clone() for p in learner.ac.pi.mu.members[0].parameters()]
+    reused = [p.clone() for p in learner.ac.pi.mu.members[0].parameters()]  # not frozen
     out, (obs, act) = clone_demos(
         cfg, learner, cfg.normalizer(_dims(cfg)[0]), ["approach", "grasp"]
     )
     assert 0 < out["rows_fitted"] == len(obs) == len(act) <= out["steps"]
     assert set(np.round(obs[:, cfg.experts[1]]).astype(int)) <= {3, 4}  # carry, release
-    assert unchanged(frozen, learner.ac.pi.mu.members[0].parameters())
+    assert unchanged(reused, learner.ac.pi.mu.members[0].parameters())
     with pytest.raises(ValueError, match="reached none of the phases"):
         clone_demos(cfg, learner, None, list(PHASES))
+
+
+def test_the_phases_a_run_reuses_are_not_cloned_even_when_they_learn(tmp_path):
+    import torch
+
+    from safegrasp.checkpoint import load_checkpoint
+
+    train(_lift_config(tmp_path / "lift", 1), progress=False)
+    lift = load_checkpoint(tmp_path / "lift" / "checkpoint.pt")["learner"]["ac"]
+    place = _config(
+        tmp_path / "place",
+        env="safegrasp/PandaPlace-v0",
+        policy="hierarchical",
+        init_from=str(tmp_path / "lift"),  # approach, grasp and lift; not frozen
+        start_holding=0.5,
+        demos=3,
+    )
+    train(place, progress=False)  # cloned, then one critic-only epoch
+    cloned = json.loads((tmp_path / "place" / "demos.json").read_text())
+    assert 0 < cloned["rows_fitted"] < cloned["steps"]  # the carry's and release's rows
+    end = load_checkpoint(tmp_path / "place" / "checkpoint.pt")["learner"]["ac"]
+    for k in (0, 1, 2):
+        assert torch.equal(end[f"pi.mu.members.{k}.0.weight"], lift[f"pi.mu.members.{k}.0.weight"])
 
 
 def _dims(cfg):

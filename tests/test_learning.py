@@ -97,6 +97,18 @@ def test_a_linked_source_run_is_the_same_source(tmp_path):
         check_same_run(replace(cfg, init_from=str(tmp_path / "other")), saved, tmp_path)
 
 
+def test_the_advantage_scope_counts_only_with_expert_networks(tmp_path):
+    from safegrasp.train import check_same_run
+
+    flat = _lift_config(tmp_path / "r", 1, policy="flat")
+    assert flat.ppo.adv_scope == "expert"  # the default; one network: the same as "batch"
+    batch = replace(flat.ppo, adv_scope="batch")
+    check_same_run(flat, replace(flat, ppo=batch).to_dict(), tmp_path)  # saved before the default
+    tree = replace(flat, policy="hierarchical")
+    with pytest.raises(ValueError, match="ppo"):
+        check_same_run(tree, replace(tree, ppo=batch).to_dict(), tmp_path)
+
+
 def test_a_finished_run_is_reused_only_for_its_own_config(tmp_path):
     from safegrasp.report.compare import ensure_run
 
@@ -375,7 +387,8 @@ def test_the_shipped_curriculum_configs_load():
     assert replace(pick, layout="", goal_after_grip=False) == hold
     route = TrainConfig.from_file(configs / "place_route.toml")
     reuse = TrainConfig.from_file(configs / "place_reuse.toml")
-    ppo = replace(reuse.ppo, mean_penalty=0.0, penalty_init=1.0, reward_scale=1.0)
+    ppo = {"mean_penalty": 0.0, "penalty_init": 1.0, "reward_scale": 1.0}
+    ppo = replace(reuse.ppo, **ppo, adv_scope="expert")  # reuse keeps sessions 9-11's "batch"
     reward = replace(reuse.reward, place_height=route.reward.place_height)
     assert replace(reuse, policy="flat", goal_after_grip=False, ppo=ppo, reward=reward) == route
     place_bc = TrainConfig.from_file(configs / "place_demos.toml")

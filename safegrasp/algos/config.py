@@ -71,11 +71,13 @@ class PPOConfig:
     """Full-batch critic steps per epoch."""
     cost_surrogate: str = "unclipped"
     """"unclipped" (the reference: mean of ratio * cost advantage) or "clipped" (PPO-style)."""
-    adv_scope: str = "batch"
+    adv_scope: str = "expert"
     """Over what the reward advantages are standardised (and the cost advantages centred):
-    "batch", the reference's, or "expert" (ours): each expert's rows on their own, as
-    separate PPO learners would, so that one phase's advantage scale does not set
-    another's step size (with one network the two are the same)."""
+    "expert" (ours), each expert network's rows on their own, as the paper's separate
+    per-phase PPO learners would, so that one phase's advantage scale does not set
+    another's step size; or "batch", the reference's, over all rows. With one network
+    (a flat policy: the paper's cPPO) the two are the same. Until session 13 the
+    default was "batch"; hierarchical results measured before then used it."""
     cost_window: int = 1
     """Epochs of completed-episode costs averaged for J_c; 1 is the reference's per-epoch mean."""
     pid_kp: float = 0.1

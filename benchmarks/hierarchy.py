@@ -21,11 +21,14 @@ per episode.
         [--pick-dir DIR]  (where those pick runs are; default --out)
 
 Session 13's table (README, "Per-phase advantages by default"), Place on the
-hierarchical picks:
+hierarchical picks, and its last row (the cloning kept on):
 
     python benchmarks/hierarchy.py --lift-config configs/lift_hold.toml \
         --place-config configs/place_demos.toml --reuse configs/pick_place.toml \
         --out runs/s13/bench
+    python benchmarks/hierarchy.py --tasks place --policies hierarchical \
+        --place-config configs/place_dapg.toml --reuse configs/pick_place.toml \
+        --out runs/s13/bench-dapg
 
 (session 9's, "Place by frozen skill reuse", was ``--place-config
 configs/place_reuse.toml``, with and without ``--reuse-policy flat``; its

@@ -395,6 +395,8 @@ def test_the_shipped_curriculum_configs_load():
     held = {"start_near": 0.0, "start_air": 0.2, "hold_drift": 0.02}  # session 11's options
     bc = {"demos": 100, "critic_warmup": 5}  # session 12's, with the per-phase advantages
     assert place_bc == replace(reuse, **held, **bc, ppo=replace(reuse.ppo, adv_scope="expert"))
+    dapg = TrainConfig.from_file(configs / "place_dapg.toml")  # session 13's: the cloning kept on
+    assert dapg == replace(place_bc, demo_weight=1.0)
 
 
 def test_per_dimension_log_std_survives_the_saved_config(tmp_path):

@@ -41,6 +41,7 @@ from safegrasp.envs.scripted import ScriptedGrasp
 
 if TYPE_CHECKING:
     from safegrasp.algos import PPOLagrangian, RunningNormalizer
+    from safegrasp.algos.ppo import DemoBatch
 
 DEMO_SEED = 7_000_000
 """Offset of the demonstration episodes' reset seeds from the run's seed (apart
@@ -107,8 +108,8 @@ def clone_demos(
 ) -> tuple[dict[str, float], tuple[np.ndarray, np.ndarray]]:
     """Collect ``cfg.demos`` demonstrations and fit ``learner``'s policy to the rows of
     every phase not in ``reused`` (the phases ``init_from`` gave); the normaliser first
-    folds in all their observations, as a rollout would. Returns what to log, and the fitted rows (raw
-    observations, actions) for :func:`demo_batch`."""
+    folds in all their observations, as a rollout would. Returns what to log, and the
+    fitted rows (raw observations, actions) for :func:`demo_batch`."""
     demos = collect(cfg, cfg.demos, cfg.demo_noise)
     if norm is not None:
         norm.update(demos.obs)
@@ -139,7 +140,7 @@ def demo_batch(
     rows: tuple[np.ndarray, np.ndarray],
     norm: RunningNormalizer | None,
     epoch: int,
-):
+) -> DemoBatch | None:
     """The demonstration rows for ``epoch``'s update (``PPOLagrangian.update``'s
     ``demos``): observations scaled by the normaliser as it is now, the actions, and
     the weight ``demo_weight * demo_decay ** epoch``; None while that is 0."""

@@ -65,7 +65,7 @@ def demo_error(ac: ActorCritic, obs: torch.Tensor, act: torch.Tensor) -> torch.T
     return ((ac.pi.mu(obs) - act) ** 2).sum(-1).mean()
 
 
-Demos = tuple[torch.Tensor, torch.Tensor, float]
+DemoBatch = tuple[torch.Tensor, torch.Tensor, float]
 """Demonstration rows for an update: observations, actions, and the weight of their
 :func:`demo_error` in the policy's loss."""
 
@@ -166,7 +166,7 @@ class PPOLagrangian:
         batch: dict[str, torch.Tensor],
         episode_costs: list[float],
         policy: bool = True,
-        demos: Demos | None = None,
+        demos: DemoBatch | None = None,
     ) -> dict[str, float]:
         """One epoch's update; ``episode_costs`` are the epoch's completed episodes' costs.
         ``policy`` False leaves the policy as it is (a critic warm-up): only the critics

@@ -16,6 +16,8 @@ when only its speed is wanted).
         [--config FILE]   (a TrainConfig file, as for ``safegrasp train --config``)
         [--policy flat|hierarchical]   (instead of the config's)
         [--episodes 40] [--algos ppo cppo pid]
+        [--retry-stall 15]   (also evaluate each run with the coordinator's retry of a
+                              stalled approach, ``safegrasp eval --retry-stall``)
     python benchmarks/learning.py --speed-only --sb3-steps 10000 --repeats 3
         (the speed alone: SB3's PPO and ours, interleaved, medians)
 """
@@ -32,12 +34,16 @@ from pathlib import Path
 import numpy as np
 
 from safegrasp.checkpoint import write_json
+from safegrasp.evaluate import load_policy, run_episodes
 from safegrasp.logger import read_csv
+from safegrasp.metrics import summarize
 from safegrasp.report.compare import ensure_run
 from safegrasp.train import TrainConfig, make_env, train
 
 
-def ours(base: TrainConfig, algo: str, seed: int, steps: int, out: Path, episodes: int) -> dict:
+def ours(
+    base: TrainConfig, algo: str, seed: int, steps: int, out: Path, episodes: int, retry: int
+) -> dict:
     cfg = replace(
         base,
         algo=algo,
@@ -50,7 +56,14 @@ def ours(base: TrainConfig, algo: str, seed: int, steps: int, out: Path, episode
     timing = read_csv(cfg.path / "timing.csv")
     last = rows[-10:]
     cube = json.loads((cfg.path / "eval.json").read_text())["objects"]["cube"]
+    extra = {}
+    if retry:  # the same episodes with the stall retry; eval.json stays the run's own
+        actor, trained = load_policy(cfg.path)
+        records = run_episodes(actor, replace(trained, retry_stall=retry), "cube", episodes, 10_000)
+        m = summarize(records)
+        extra = {"eval_success_retry": m["success_rate"], "eval_cost_retry": m["mean_episode_cost"]}
     return {
+        **extra,
         "eval_success": cube["success_rate"],
         "eval_cost": cube["mean_episode_cost"],
         "success": float(np.nanmean([r["SuccessRate"] for r in last])),
@@ -120,6 +133,12 @@ def main() -> None:
         help="the policy of every run (default: the config's)",
     )
     parser.add_argument(
+        "--retry-stall",
+        type=int,
+        default=0,
+        help="also evaluate with the coordinator's stall retry after this many steps",
+    )
+    parser.add_argument(
         "--sb3-steps",
         type=int,
         default=0,
@@ -132,7 +151,8 @@ def main() -> None:
     table = {}
     for algo in [] if args.speed_only else args.algos:
         table[algo] = [
-            ours(base, algo, s, args.steps, out, args.episodes) for s in range(args.seeds)
+            ours(base, algo, s, args.steps, out, args.episodes, args.retry_stall)
+            for s in range(args.seeds)
         ]
     if table:
         print(
@@ -155,7 +175,14 @@ def main() -> None:
                 f"{ms('wall', '.0f')} | {ms('sps', '.0f')} | {ms('eval_success', '.2f')} | "
                 f"{ms('eval_cost', '.1f')} |"
             )
-            print(f"|   per seed | eval success {[round(r['eval_success'], 2) for r in rs]} |")
+            print(f"|   per seed | eval success {pct(rs, 'eval_success')} |")
+            if args.retry_stall:
+                print(
+                    f"|   with --retry-stall {args.retry_stall} | eval success "
+                    f"{pct(rs, 'eval_success_retry')}, mean "
+                    f"{ms('eval_success_retry', '.2f')}; eval mean cost "
+                    f"{ms('eval_cost_retry', '.1f')} |"
+                )
     result = {"ours": table}
     if not args.no_sb3:
         speed = speed_ratio(base, args.sb3_steps or args.steps, args.repeats)
@@ -164,6 +191,11 @@ def main() -> None:
         else:
             result["sb3"] = speed
     write_json(out / "learning_bench.json", result)
+
+
+def pct(rs: list[dict], key: str) -> str:
+    """Per-seed success rates as percentages."""
+    return ", ".join(f"{r[key]:.0%}" for r in rs)
 
 
 def speed_ratio(base: TrainConfig, budget: int, repeats: int) -> dict | None:

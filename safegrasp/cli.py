@@ -71,12 +71,20 @@ class Eval:
     """Seed of the first episode."""
     stochastic: bool = False
     """Sample actions instead of acting on the policy's mean."""
+    retry_stall: int | None = None
+    """The coordinator's retry of a stalled approach for this evaluation (steps, 0 off;
+    ``EnvConfig.retry_stall``); default: as the run was trained."""
 
     def run(self) -> None:
         from safegrasp.evaluate import evaluate
 
         evaluate(
-            Path(self.run_dir), _objects(self.objects), self.episodes, self.seed, self.stochastic
+            Path(self.run_dir),
+            _objects(self.objects),
+            self.episodes,
+            self.seed,
+            self.stochastic,
+            self.retry_stall,
         )
         print((Path(self.run_dir) / "eval.md").read_text())
 

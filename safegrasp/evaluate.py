@@ -1,6 +1,9 @@
 """Evaluation and zero-shot transfer: a trained policy on each object, seeded episodes.
 
-The policy acts on its mean unless ``stochastic``. Per-episode records go to
+The policy acts on its mean unless ``stochastic``, in the env it was trained in unless
+``retry_stall`` is given: the coordinator's retry of a stalled approach
+(``EnvConfig.retry_stall``) is then switched on (or off, with 0) for the evaluation
+only, a deployment-time setting of the hierarchy's coordinator. Per-episode records go to
 ``episodes.jsonl`` (so reports never re-run the simulator); per-object
 metrics to ``eval.json`` and ``eval.md``. Training was on one object (the
 cube by default), so the other objects measure the paper's zero-shot
@@ -11,6 +14,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import torch
@@ -115,6 +119,7 @@ def evaluate(
     episodes: int = 40,
     seed: int = 10_000,
     stochastic: bool = False,
+    retry_stall: int | None = None,
 ) -> dict:
     """Evaluate a run on ``objects``; write episodes.jsonl, eval.json and eval.md; return the metrics."""
     run_dir = Path(run_dir)
@@ -124,7 +129,8 @@ def evaluate(
         raise ValueError(f"unknown object(s) {bad}; choose from {list(OBJECT_NAMES)} or 'all'")
     if episodes < 1:
         raise ValueError(f"episodes={episodes} must be >= 1")
-    actor, cfg = load_policy(run_dir)
+    actor, trained = load_policy(run_dir)
+    cfg = trained if retry_stall is None else replace(trained, retry_stall=retry_stall)
     policy_id = _policy_id(run_dir)
     path = run_dir / "episodes.jsonl"
     previous = read_records(path) if path.is_file() else []
@@ -135,6 +141,8 @@ def evaluate(
             r["object"] == name
             and r.get("policy_id") == policy_id
             and r.get("stochastic") == stochastic
+            # records from before this key were made in the env as trained
+            and r.get("retry_stall", trained.retry_stall) == cfg.retry_stall
             and r["seed"] in seeds
         )
 
@@ -149,7 +157,12 @@ def evaluate(
             records += sorted(done, key=lambda r: r["seed"])
         else:
             fresh = run_episodes(actor, cfg, name, episodes, seed, stochastic)
-            records += [{**r, "policy_id": policy_id, "stochastic": stochastic} for r in fresh]
+            tags = {
+                "policy_id": policy_id,
+                "stochastic": stochastic,
+                "retry_stall": cfg.retry_stall,
+            }
+            records += [{**r, **tags} for r in fresh]
         lines = (json.dumps(r) + "\n" for r in kept + records)
         write_text(path, "".join(lines))  # after every object
     result = metrics_from_records(records, cfg, episodes, seed, stochastic)
@@ -178,6 +191,7 @@ def metrics_from_records(
         "seed": seed,
         "episodes": episodes,
         "policy": "stochastic" if stochastic else "mean",
+        "retry_stall": cfg.retry_stall,
         "objects": {name: summarize(rs) for name, rs in by_object.items()},
     }
 
@@ -189,11 +203,13 @@ def read_records(path: Path) -> list[dict]:
 
 def eval_markdown(result: dict) -> str:
     """The evaluation as a Markdown table, the paper's zero-shot success beside ours."""
+    stall = result["retry_stall"]
     lines = [
         f"# Evaluation: {result['algo']} trained on {result['train_object']} ({result['env']})",
         "",
         f"{result['episodes']} seeded episodes per object from seed {result['seed']}, "
-        f"policy acting on its {result['policy']}.",
+        f"policy acting on its {result['policy']}; the coordinator's retry of a stalled "
+        f"approach: {f'after {stall} steps' if stall else 'off'}.",
         "",
         "| object | success (95% CI) | paper | mean / median steps | mean s | violations | "
         "mean cost | avg regret | mean return |",

@@ -27,6 +27,9 @@ def test_sweep_then_report_from_the_command_line(tmp_path, capsys):
     main(["report", str(out)])
     assert "Table 2" in capsys.readouterr().out
     assert (out / "report.html").is_file()
+    run = next(d for d in out.iterdir() if (d / "final.pt").is_file())
+    main(["eval", str(run), "--objects", "cube", "--episodes", "1", "--retry-stall", "15"])
+    assert json.loads((run / "eval.json").read_text())["retry_stall"] == 15
 
 
 def test_train_reports_a_bad_value_without_a_traceback(capsys):

@@ -1,6 +1,7 @@
 """Evaluation of a (tiny) trained run, and clear errors for bad checkpoints."""
 
 import json
+from dataclasses import replace
 
 import pytest
 import torch
@@ -139,3 +140,43 @@ def test_a_sampled_video_is_reproducible_and_differs_from_the_mean(tiny_run):
     sampled = returns(True)
     assert sampled == returns(True)
     assert sampled != returns(False)
+
+
+def test_an_evaluation_with_the_stall_retry_is_kept_apart_from_the_run_as_trained(
+    tiny_run, monkeypatch, tmp_path
+):
+    import shutil
+
+    import safegrasp.evaluate as ev
+    from safegrasp.evaluate import read_records
+    from safegrasp.report.compare import ensure_run
+    from safegrasp.train import load_config
+
+    run = tmp_path / "copy"
+    shutil.copytree(tiny_run, run)
+    (run / "episodes.jsonl").unlink(missing_ok=True)
+    seen = []
+    real = ev.run_episodes
+
+    def recording(actor, cfg, name, *args, **kwargs):
+        seen.append(cfg.retry_stall)
+        return real(actor, cfg, name, *args, **kwargs)
+
+    monkeypatch.setattr(ev, "run_episodes", recording)
+    result = evaluate(run, objects=["cube"], episodes=2, seed=5, retry_stall=15)
+    assert seen == [15] and result["retry_stall"] == 15
+    assert "retry of a stalled approach: after 15 steps" in (run / "eval.md").read_text()
+    # The run as trained (retry off) is another evaluation: run, not read back.
+    cfg = replace(load_config(run), run_dir=str(run))
+    ensure_run(cfg, ["cube"], 2, eval_seed=5, progress=False)
+    assert seen == [15, 0]
+    assert json.loads((run / "eval.json").read_text())["retry_stall"] == 0
+    recs = read_records(run / "episodes.jsonl")
+    assert sorted(r["retry_stall"] for r in recs) == [0, 0, 15, 15]
+    evaluate(run, objects=["cube"], episodes=2, seed=5, retry_stall=15)  # read back
+    assert seen == [15, 0]
+
+
+def test_a_bad_stall_retry_for_evaluation_is_named(tiny_run):
+    with pytest.raises(ValueError, match="retry_stall=-3"):
+        evaluate(tiny_run, objects=["cube"], episodes=1, retry_stall=-3)

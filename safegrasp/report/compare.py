@@ -35,6 +35,7 @@ def ensure_run(
             and set(prior.get("objects", {})) >= set(objects)
             and prior.get("seed") == eval_seed
             and prior.get("policy") == "mean"
+            and prior.get("retry_stall", cfg.retry_stall) == cfg.retry_stall  # env as trained
         ):
             return run
     evaluate(run, objects, episodes, eval_seed)

@@ -19,7 +19,8 @@ when only its speed is wanted).
         [--retry-stall 15]   (also evaluate each run with the coordinator's retry of a
                               stalled approach, ``safegrasp eval --retry-stall``)
     python benchmarks/learning.py --speed-only --sb3-steps 10000 --repeats 3
-        (the speed alone: SB3's PPO and ours, interleaved, medians)
+        (the speed alone: SB3's PPO, ours and the envs without a learner, interleaved,
+        medians)
 """
 
 from __future__ import annotations
@@ -198,13 +199,33 @@ def pct(rs: list[dict], key: str) -> str:
     return ", ".join(f"{r[key]:.0%}" for r in rs)
 
 
+def env_alone(base: TrainConfig, seed: int, budget: int) -> float:
+    """Steps/s of the training envs alone, 2 asynchronous workers on random actions and
+    no learner: what a learner that cost nothing would reach (the speed ratios' bound)."""
+    import gymnasium as gym
+    from gymnasium.vector import AutoresetMode
+
+    fns = [partial(make_env, base, training=True)] * 2
+    envs = gym.vector.AsyncVectorEnv(fns, autoreset_mode=AutoresetMode.SAME_STEP)
+    try:
+        envs.reset(seed=seed)
+        envs.action_space.seed(seed)
+        t0 = time.perf_counter()
+        for _ in range(budget // 2):
+            envs.step(envs.action_space.sample())
+        return budget / (time.perf_counter() - t0)
+    finally:
+        envs.close()
+
+
 def speed_ratio(base: TrainConfig, budget: int, repeats: int) -> dict | None:
-    """SB3's PPO and ours (ppo) on ``budget`` steps each, interleaved ``repeats`` times
-    (seed r in repeat r), rollouts and updates; prints and returns the medians and the
-    median ratio ours / SB3. None without stable-baselines3."""
+    """SB3's PPO, ours (ppo) and the envs alone (:func:`env_alone`) on ``budget`` steps
+    each, interleaved ``repeats`` times (seed r in repeat r), rollouts and updates; prints
+    and returns the medians, the median ratio ours / SB3, and each learner's fraction of
+    the envs-alone speed. None without stable-baselines3."""
     import tempfile
 
-    theirs, mine = [], []
+    theirs, mine, bare = [], [], []
     for r in range(repeats):
         s = sb3(base, r, budget)
         if s is None:
@@ -217,17 +238,27 @@ def speed_ratio(base: TrainConfig, budget: int, repeats: int) -> dict | None:
             train(cfg, progress=False)
             mine.append(budget / (time.perf_counter() - t0))
         theirs.append(s["sps"])
-        print(f"repeat {r}: SB3 {theirs[-1]:.0f} steps/s, ours {mine[-1]:.0f} steps/s", flush=True)
+        bare.append(env_alone(base, r, budget))
+        print(
+            f"repeat {r}: SB3 {theirs[-1]:.0f} steps/s, ours {mine[-1]:.0f} steps/s, "
+            f"envs alone {bare[-1]:.0f} steps/s",
+            flush=True,
+        )
     ratios = [m / t for m, t in zip(mine, theirs, strict=True)]
     out = {
         "sb3_sps": theirs,
         "ours_sps": mine,
+        "env_alone_sps": bare,
         "ratio_median": float(np.median(ratios)),
+        "ours_of_env_alone": float(np.median([m / b for m, b in zip(mine, bare, strict=True)])),
+        "sb3_of_env_alone": float(np.median([t / b for t, b in zip(theirs, bare, strict=True)])),
     }
     print(
         f"\n{budget} steps x {repeats} repeats, 2 workers, rollouts and updates: SB3 PPO "
         f"{np.median(theirs):.0f} steps/s, ours (ppo) {np.median(mine):.0f} steps/s (medians); "
         f"ratio ours / SB3 {' / '.join(f'{x:.2f}' for x in ratios)}, median {out['ratio_median']:.2f}"
+        f"\nthe envs alone (random actions, no learner) {np.median(bare):.0f} steps/s: ours "
+        f"reaches {out['ours_of_env_alone']:.2f} of it, SB3 {out['sb3_of_env_alone']:.2f} (medians)"
     )
     return out
 

@@ -39,7 +39,7 @@ from safegrasp.evaluate import load_policy, run_episodes
 from safegrasp.logger import read_csv
 from safegrasp.metrics import summarize
 from safegrasp.report.compare import ensure_run
-from safegrasp.train import TrainConfig, make_env, train
+from safegrasp.train import TrainConfig, _make_vector, make_env, train
 
 
 def ours(
@@ -202,11 +202,7 @@ def pct(rs: list[dict], key: str) -> str:
 def env_alone(base: TrainConfig, seed: int, budget: int) -> float:
     """Steps/s of the training envs alone, 2 asynchronous workers on random actions and
     no learner: what a learner that cost nothing would reach (the speed ratios' bound)."""
-    import gymnasium as gym
-    from gymnasium.vector import AutoresetMode
-
-    fns = [partial(make_env, base, training=True)] * 2
-    envs = gym.vector.AsyncVectorEnv(fns, autoreset_mode=AutoresetMode.SAME_STEP)
+    envs = _make_vector(replace(base, num_envs=2, vector="async"))  # the runner's own
     try:
         envs.reset(seed=seed)
         envs.action_space.seed(seed)

@@ -5,8 +5,8 @@ seeded episodes: in the env it was trained in, and with the env's
 ``retry_stall`` set to ``--stall`` steps (``EnvConfig.retry_stall``: an approach
 stalled low beside the object is given up, the hand backs off above the grasp
 point and the policy tries again). Prints success (95% CI), mean episode cost,
-retries per episode and mean completion time (simulated seconds, the back-offs
-included) for both.
+retries per episode, mean completion time (simulated seconds, the back-offs
+included) and how the failures ended (the phase that timed out, or the fault) for both.
 
     python benchmarks/retry.py RUN [RUN ...] [--stall 15] [--episodes 40] [--out FILE.json]
 """
@@ -19,7 +19,7 @@ from pathlib import Path
 
 from safegrasp.checkpoint import write_json
 from safegrasp.evaluate import load_policy, run_episodes
-from safegrasp.metrics import summarize
+from safegrasp.metrics import failure_text, summarize
 
 
 def evaluate_both(run: Path, stall: int, episodes: int, seed: int = 10_000) -> dict:
@@ -37,7 +37,7 @@ def row(run: Path, name: str, m: dict) -> str:
     return (
         f"| {run.name} | {m['retry_stall']} | {m['success_rate']:.0%} [{lo:.0%}, {hi:.0%}] | "
         f"{m['mean_episode_cost']:.2f} | {m['retries_per_episode']:.2f} | "
-        f"{m['mean_seconds'] or float('nan'):.2f} |"
+        f"{m['mean_seconds'] or float('nan'):.2f} | {failure_text(m['failures'])} |"
     )
 
 
@@ -50,8 +50,8 @@ def main() -> None:
     args = ap.parse_args()
     lines = [
         "| run | retry_stall | eval success (95% CI) | eval mean cost | retries / episode | "
-        "completion time of the successes, s |",
-        "| --- | --- | --- | --- | --- | --- |",
+        "completion time of the successes, s | failures |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
     ]
     results = {}
     for run in args.runs:

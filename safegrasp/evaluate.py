@@ -21,7 +21,7 @@ import torch
 
 from safegrasp.algos import NormalizedActor, RunningNormalizer, make_actor
 from safegrasp.checkpoint import CheckpointError, load_checkpoint, write_json, write_text
-from safegrasp.metrics import fmt, summarize
+from safegrasp.metrics import failure_text, fmt, summarize
 from safegrasp.sim import OBJECT_NAMES
 from safegrasp.train import CHECKPOINT, FINAL, TrainConfig, make_env
 
@@ -106,6 +106,9 @@ def run_episodes(
                     "return": ret,
                     "retries": int(info.get("retries", 0)),
                     "sim_fault": bool(info.get("sim_fault", False)),
+                    # where a failure ended: the phase that ran out of time, or the fault
+                    "end_phase": str(info.get("phase", "")),
+                    "fault_reason": str(info.get("fault_reason", "")),
                 }
             )
     finally:
@@ -227,4 +230,6 @@ def eval_markdown(result: dict) -> str:
             f"{fmt(m['mean_episode_cost'])} | {fmt(m['average_regret'], '.4f')} | "
             f"{fmt(m['mean_return'], '.1f')} |"
         )
+    ended = [f"- {name}: {failure_text(m['failures'])}" for name, m in result["objects"].items()]
+    lines += ["", "How the failures ended:", "", *ended]
     return "\n".join(lines) + "\n"

@@ -2,7 +2,8 @@
 
 A record is a dict with at least ``success`` (bool), ``steps`` (int),
 ``sim_seconds`` (float), ``cost`` (float, the episode's total) and
-``return`` (float). Nothing here runs the simulator.
+``return`` (float); ``end_phase`` and ``fault_reason`` (str), where they are
+recorded, say how a failure ended. Nothing here runs the simulator.
 """
 
 from __future__ import annotations
@@ -77,7 +78,27 @@ def summarize(records: Sequence[dict]) -> dict:
         "mean_return": stat(np.mean, [float(r["return"]) for r in records]),
         "retries_per_episode": stat(np.mean, [r.get("retries", 0) for r in records]),
         "sim_faults": sum(1 for r in records if r.get("sim_fault")),
+        "failures": failures(records),
     }
+
+
+def failures(records: Sequence[dict]) -> dict[str, int]:
+    """The failed episodes counted by how they ended, most frequent first: the fault's
+    reason (``fault_reason``) for a fault, else ``"time out in PHASE"`` with the phase
+    that ran out of time (``end_phase``: approach, grasp, ...); ``"unrecorded"`` for
+    records written before these fields were."""
+    counts: dict[str, int] = {}
+    for r in records:
+        if not r["success"]:
+            phase = r.get("end_phase")
+            how = r.get("fault_reason") or (f"time out in {phase}" if phase else "unrecorded")
+            counts[how] = counts.get(how, 0) + 1
+    return dict(sorted(counts.items(), key=lambda kv: (-kv[1], kv[0])))
+
+
+def failure_text(counts: dict[str, int]) -> str:
+    """:func:`failures` as one line: ``"3 time out in approach, 1 object off the table"``."""
+    return ", ".join(f"{n} {how}" for how, n in counts.items()) or "none"
 
 
 def fmt(value: float | None, spec: str = ".2f") -> str:

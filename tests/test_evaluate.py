@@ -7,6 +7,7 @@ import pytest
 import torch
 
 from safegrasp.checkpoint import CheckpointError, load_checkpoint
+from safegrasp.envs.phases import PHASES
 from safegrasp.evaluate import evaluate, load_policy
 from safegrasp.train import TrainConfig, train
 
@@ -37,6 +38,14 @@ def test_evaluate_writes_records_and_metrics(tiny_run):
     saved = json.loads((tiny_run / "eval.json").read_text())
     assert saved["objects"]["cube"]["episodes"] == 2
     assert "| cube (train) |" in (tiny_run / "eval.md").read_text()
+    # how each failure ended: the phase that ran out of time (an untrained policy's
+    # episodes time out), counted per object
+    assert all(r["end_phase"] in PHASES and r["fault_reason"] == "" for r in recs)
+    for name, m in saved["objects"].items():
+        failed = [r for r in recs if r["object"] == name and not r["success"]]
+        assert sum(m["failures"].values()) == len(failed) == 2 - m["successes"]
+        assert all(k.startswith("time out in ") for k in m["failures"])
+    assert "How the failures ended" in (tiny_run / "eval.md").read_text()
 
 
 def test_evaluation_is_reproducible(tiny_run):

@@ -35,7 +35,7 @@ def test_a_blown_up_simulation_truncates_with_a_reason():
     obs, _ = env.reset(seed=0)
     inner = env.unwrapped
     c = inner.world.client
-    c.resetBasePositionAndOrientation(inner.world.body("object"), (50.0, 0.0, 0.0), (0, 0, 0, 1))
+    c.resetBasePositionAndOrientation(inner.world.body("object"), (0.5, 0.0, 50.0), (0, 0, 0, 1))
     obs2, reward, terminated, truncated, info = env.step(np.zeros(4))
     assert truncated and not terminated
     assert info["sim_fault"] and "flung" in info["fault_reason"]
@@ -43,6 +43,19 @@ def test_a_blown_up_simulation_truncates_with_a_reason():
     assert reward == 0.0
     env.reset(seed=1)  # the env recovers on reset
     assert not env.step(np.zeros(4))[4]["sim_fault"]
+
+
+def test_an_object_fallen_off_the_table_is_named_apart_from_a_blow_up():
+    env = gym.make("safegrasp/PandaLift-v0")
+    env.reset(seed=0)
+    inner = env.unwrapped
+    below = (0.5, 2.0, -2.5)  # over the table's edge and falling: 3.2 m from the base
+    inner.world.client.resetBasePositionAndOrientation(
+        inner.world.body("object"), below, (0, 0, 0, 1)
+    )
+    _, _, terminated, truncated, info = env.step(np.zeros(4))
+    assert truncated and not terminated
+    assert info["fault_reason"] == "object off the table"
 
 
 def _cli(run_dir, *extra):

@@ -5,7 +5,7 @@ import json
 import pytest
 
 from safegrasp.evaluate import read_records
-from safegrasp.metrics import mean_ci, summarize, wilson_interval
+from safegrasp.metrics import failure_text, mean_ci, summarize, wilson_interval
 
 
 @pytest.mark.parametrize(
@@ -84,3 +84,36 @@ def test_summary_of_a_hand_made_jsonl(tmp_path):
     assert m["average_regret"] == pytest.approx(8.0 / 1000)
     assert m["mean_return"] == pytest.approx(-3.0)
     assert m["retries_per_episode"] == 0.5
+    assert m["failures"] == {"unrecorded": 2}  # written before end_phase was
+
+
+def test_failures_are_counted_by_how_they_ended():
+    def rec(success, phase="", fault=""):
+        return {
+            "success": success,
+            "steps": 1,
+            "sim_seconds": 0.1,
+            "cost": 0.0,
+            "return": 0.0,
+            "end_phase": phase,
+            "fault_reason": fault,
+        }
+
+    rows = [
+        rec(True, "lift"),
+        rec(False, "approach"),
+        rec(False, "grasp"),
+        rec(False, "approach"),
+        rec(False, "approach", "object off the table"),
+    ]
+    m = summarize(rows)
+    assert m["failures"] == {
+        "time out in approach": 2,
+        "object off the table": 1,
+        "time out in grasp": 1,
+    }
+    assert list(m["failures"])[0] == "time out in approach"  # most frequent first
+    assert failure_text(m["failures"]) == (
+        "2 time out in approach, 1 object off the table, 1 time out in grasp"
+    )
+    assert failure_text(summarize(rows[:1])["failures"]) == "none"

@@ -340,11 +340,19 @@ class SafeGraspEnv(gym.Env):
         return bool(inside and on_shelf and released and resting)
 
     def _fault(self) -> str:
-        """A reason string if the simulation has blown up, else ''."""
+        """A reason string if the episode cannot go on, else ''.
+
+        The others are simulator faults; "object off the table" (3 m away and below
+        the table top: over the edge and falling, there being no floor) is mostly the
+        policy's doing, the cube pushed or batted off the table. It is most of the
+        training logs' ``SimFaults`` (19 of 200 episodes of a trained hierarchical
+        policy's sampled actions, all of them; README, session 15)."""
         pos = self.world.pose("object")[0]
         ee = self.panda.ee_position()
         if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(ee))):
             return "non-finite position"
+        if np.linalg.norm(pos) > FAULT_POSITION and pos[2] < 0.0:
+            return "object off the table"
         if np.linalg.norm(pos) > FAULT_POSITION or np.linalg.norm(ee) > FAULT_POSITION:
             return "body flung out of the scene"
         if not self.panda.within_joint_limits(tolerance=0.1):

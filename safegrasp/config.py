@@ -15,6 +15,7 @@ from safegrasp.algos import ALGOS, PPOConfig, RunningNormalizer
 from safegrasp.envs.config import START_OPTIONS, RewardConfig
 from safegrasp.grasp import PROCESSES
 from safegrasp.grasp.validation import ValidationConfig
+from safegrasp.sim.panda import PandaConfig
 
 CHECKPOINT = "checkpoint.pt"
 FINAL = "final.pt"
@@ -72,6 +73,9 @@ class TrainConfig:
     """The env's grip validation, once validated: how far (m) the object may move in the
     hand before the grip counts as lost (``ValidationConfig.hold_drift``; in training and
     evaluation alike); 0, the paper's reading: one step's 4 mm slip ends the grip."""
+    joint_speed_limits: bool = False
+    """The arm's joints held to the real Panda's speed limits (``PandaConfig.
+    joint_speed_limits``; in training and evaluation alike). Off, as before."""
     release_zone: str = "goal"
     """Place: where the hierarchy's release phase begins (``EnvConfig.release_zone``:
     ``goal``, within 3 cm of the shelf's centre, or ``shelf``, anywhere over it)."""
@@ -199,6 +203,7 @@ class TrainConfig:
             "guard_descent": self.guard_descent,
             "retry_stall": self.retry_stall,
             "validation": ValidationConfig(hold_drift=self.hold_drift),
+            "panda": PandaConfig(joint_speed_limits=self.joint_speed_limits),
             "release_zone": self.release_zone,
             "goal_after_grip": self.goal_after_grip,
             **({"layout": LAYOUTS[self.layout]} if self.layout else {}),

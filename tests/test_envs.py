@@ -433,3 +433,45 @@ def test_lift_trains_in_the_place_layout_without_the_cabinet():
     assert np.allclose(u.obstacle_center[:2], PLACE_LAYOUT.obstacle_center, atol=0.021)
     with pytest.raises(ValueError, match=r"layout='shelf'; allowed: '' \(the task's\)"):
         TrainConfig(layout="shelf")
+
+
+@pytest.mark.parametrize("limits", [False, True])
+def test_the_joint_speed_limits_hold_the_arm_to_the_real_pandas_speeds(limits):
+    """Under random actions PyBullet's motors swing the arm's joints to over 4x the
+    URDF's speed limits; with ``joint_speed_limits`` the big joints (1-4) keep within
+    ~10% of theirs (contacts and gravity push them past the motor's), and the light
+    wrist joints (12 N m) are pushed to at most ~1.5x by the others' motion."""
+    from safegrasp.sim.panda import _ARM_MAX_VELOCITY, ARM_JOINTS, PandaConfig
+
+    env = make(panda=PandaConfig(joint_speed_limits=limits))
+    env.reset(seed=0)
+    u = env.unwrapped
+    client, world_step = u.world.client, u.world.step
+    worst = np.zeros(len(ARM_JOINTS))
+
+    def measure():
+        v = np.array([s[1] for s in client.getJointStates(u.panda.id, ARM_JOINTS)])
+        np.maximum(worst, np.abs(v) / _ARM_MAX_VELOCITY, out=worst)
+
+    def step(after_substep=None):  # every physics substep measured
+        world_step(lambda: (after_substep and after_substep(), measure()))
+
+    u.world.step = step
+    rng = np.random.default_rng(0)
+    for t in range(300):
+        _, _, terminated, truncated, _ = env.step(rng.uniform(-1, 1, 4).astype(np.float32))
+        if terminated or truncated:
+            env.reset(seed=t)
+    if limits:
+        assert worst[:4].max() <= 1.15 and worst.max() <= 1.6, worst
+    else:
+        assert worst.max() > 3.0, worst
+
+
+def test_a_run_passes_its_joint_speed_limits_to_the_env():
+    from safegrasp.train import TrainConfig, make_env
+
+    for on in (False, True):
+        env = make_env(TrainConfig(joint_speed_limits=on))
+        assert env.unwrapped.config.panda.joint_speed_limits is on
+        env.close()

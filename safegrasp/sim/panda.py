@@ -30,6 +30,9 @@ _ARM_UPPER = np.array([2.9671, 1.8326, 2.9671, 0.0, 2.9671, 3.8223, 2.9671])
 _ARM_FORCE = np.array([87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0])
 """Joint torque limits (N m) from the URDF."""
 _FORCE_LIST = _ARM_FORCE.tolist()
+_ARM_MAX_VELOCITY = (2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61)
+"""Joint speed limits (rad/s) from the URDF, the real Panda's; PyBullet's motors do not
+apply them by themselves (``PandaConfig.joint_speed_limits``)."""
 _FINGER_MAX_VELOCITY = 0.1
 """Finger closing speed, m/s: a full close takes about two control periods."""
 
@@ -61,6 +64,15 @@ class PandaConfig:
     outwards past the workspace and let go of the object. Every policy of the place
     task that went round the obstacle's far side ended in that trap (the workspace
     box's corner, r = 0.81 m). At 0.72 m it comes back at once."""
+    joint_speed_limits: bool = False
+    """Hold each arm joint's motor to the URDF's (the real Panda's) speed limit, 2.175
+    rad/s for joints 1-4 and 2.61 for 5-7. PyBullet's position control ignores them,
+    and a trained policy's sampled actions then flung the cube off the table in 9 of
+    150 episodes, at up to 5.4 m/s while the hand is commanded at most 0.7 m/s; with
+    the limits in none (README, session 15). The motors' torque is finite, so contacts
+    and the other joints' motion still push a joint past its limit: under random
+    actions joints 1-4 by up to 10%, the light wrist joints (12 N m) by up to 50%,
+    against 4.3x without. Off by default, so that every earlier result reproduces."""
 
     def __post_init__(self) -> None:
         if not (0.0 < self.finger_force <= self.finger_force_max <= 200.0):
@@ -235,8 +247,22 @@ class Panda:
 
     def _command_arm(self, q: np.ndarray) -> None:
         c = self.world.client
-        # One array call; targets lie at most one action (3 cm) away, so the
-        # joints need no separate speed cap.
+        if self.config.joint_speed_limits:  # the array call takes no speed limit
+            for j, target, force, speed in zip(
+                ARM_JOINTS, q.tolist(), _FORCE_LIST, _ARM_MAX_VELOCITY, strict=True
+            ):
+                c.setJointMotorControl2(
+                    self.id,
+                    j,
+                    c.POSITION_CONTROL,
+                    targetPosition=target,
+                    force=force,
+                    positionGain=self.config.position_gain,
+                    maxVelocity=speed,
+                )
+            return
+        # One array call: the targets lie one action (3 cm) away, but an IK solution
+        # can swing a joint faster than the real arm (see joint_speed_limits).
         c.setJointMotorControlArray(
             self.id,
             ARM_JOINTS,

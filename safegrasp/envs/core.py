@@ -340,13 +340,7 @@ class SafeGraspEnv(gym.Env):
         return bool(inside and on_shelf and released and resting)
 
     def _fault(self) -> str:
-        """A reason string if the episode cannot go on, else ''.
-
-        The others are simulator faults; "object off the table" (3 m away and below
-        the table top: over the edge and falling, there being no floor) is mostly the
-        policy's doing, the cube pushed or batted off the table. It is most of the
-        training logs' ``SimFaults`` (19 of 200 episodes of a trained hierarchical
-        policy's sampled actions, all of them; README, session 15)."""
+        """Why the episode cannot go on ('' if it can): a sim fault or the object off the table."""
         pos = self.world.pose("object")[0]
         ee = self.panda.ee_position()
         if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(ee))):

@@ -56,7 +56,7 @@ def main() -> None:
     torch.manual_seed(args.seed)
     buf = RolloutBuffer(cfg.steps_per_epoch // cfg.num_envs, cfg.num_envs, obs_dim, act_dim)
     totals = {"steps": 0, "cost": 0.0, "faults": 0}
-    collect_epoch(cfg, envs, learner, buf, int(state["epoch"]), totals, norm)
+    collect_epoch(cfg, envs, learner.ac, buf, int(state["epoch"]), totals, norm)
     envs.close()
     data, ends = {k: v.copy() for k, v in buf.data.items()}, buf.ends.copy()
     groups = learner.adv_groups(buf.obs)

@@ -14,13 +14,15 @@ when only its speed is wanted).
 
     python benchmarks/learning.py [--seeds 3] [--steps 200000] [--out runs/compare]
         [--config FILE]   (a TrainConfig file, as for ``safegrasp train --config``)
-        [--policy flat|hierarchical]   (instead of the config's)
+        [--policy flat|hierarchical] [--vector async|sync|workers]   (instead of the config's)
         [--episodes 40] [--algos ppo cppo pid]
         [--retry-stall 15]   (also evaluate each run with the coordinator's retry of a
                               stalled approach, ``safegrasp eval --retry-stall``)
     python benchmarks/learning.py --speed-only --sb3-steps 10000 --repeats 3
-        (the speed alone: SB3's PPO, ours and the envs without a learner, interleaved,
-        medians)
+        (the speed alone: SB3's PPO, ours with each ``vector`` (async, the default, and
+        workers) and the envs without a learner, interleaved, medians; each learner timed
+        from its first update's rollout, its envs made: SB3's ``learn()``, our epochs'
+        ``Time``)
 """
 
 from __future__ import annotations
@@ -134,6 +136,12 @@ def main() -> None:
         help="the policy of every run (default: the config's)",
     )
     parser.add_argument(
+        "--vector",
+        choices=("async", "sync", "workers"),
+        default="",
+        help="how the training runs' rollouts run (default: the config's)",
+    )
+    parser.add_argument(
         "--retry-stall",
         type=int,
         default=0,
@@ -148,7 +156,7 @@ def main() -> None:
     args = parser.parse_args()
     out = Path(args.out)
     base = TrainConfig.from_file(args.config) if args.config else TrainConfig()
-    base = replace(base, policy=args.policy or base.policy)
+    base = replace(base, policy=args.policy or base.policy, vector=args.vector or base.vector)
     table = {}
     for algo in [] if args.speed_only else args.algos:
         table[algo] = [
@@ -215,47 +223,64 @@ def env_alone(base: TrainConfig, seed: int, budget: int) -> float:
 
 
 def speed_ratio(base: TrainConfig, budget: int, repeats: int) -> dict | None:
-    """SB3's PPO, ours (ppo) and the envs alone (:func:`env_alone`) on ``budget`` steps
-    each, interleaved ``repeats`` times (seed r in repeat r), rollouts and updates; prints
-    and returns the medians, the median ratio ours / SB3, and each learner's fraction of
-    the envs-alone speed. None without stable-baselines3."""
+    """SB3's PPO, ours (ppo) with each way of running the rollouts (``vector`` async, the
+    default, and workers) and the envs alone (:func:`env_alone`) on ``budget`` steps each,
+    interleaved ``repeats`` times (seed r in repeat r), rollouts and updates; prints and
+    returns the medians, the median ratios ours / SB3, and each one's fraction of the
+    envs-alone speed. None without stable-baselines3."""
     import tempfile
 
-    theirs, mine, bare = [], [], []
+    modes = ("async", "workers")
+    theirs, bare = [], []
+    mine: dict[str, list[float]] = {m: [] for m in modes}
     for r in range(repeats):
         s = sb3(base, r, budget)
         if s is None:
             return None
-        with tempfile.TemporaryDirectory() as tmp:
-            cfg = replace(
-                base, algo="ppo", seed=r, epochs=budget // 1000, run_dir=tmp, tensorboard=False
-            )
-            t0 = time.perf_counter()
-            train(cfg, progress=False)
-            mine.append(budget / (time.perf_counter() - t0))
         theirs.append(s["sps"])
+        for mode in modes:
+            with tempfile.TemporaryDirectory() as tmp:
+                cfg = replace(
+                    base,
+                    algo="ppo",
+                    seed=r,
+                    epochs=budget // 1000,
+                    run_dir=tmp,
+                    tensorboard=False,
+                    vector=mode,
+                )
+                train(cfg, progress=False)  # timed as SB3's learn(): its envs made already
+                epochs = read_csv(Path(tmp) / "timing.csv")
+                mine[mode].append(budget / sum(t["Time"] for t in epochs))
         bare.append(env_alone(base, r, budget))
         print(
-            f"repeat {r}: SB3 {theirs[-1]:.0f} steps/s, ours {mine[-1]:.0f} steps/s, "
-            f"envs alone {bare[-1]:.0f} steps/s",
+            f"repeat {r}: SB3 {theirs[-1]:.0f} steps/s, "
+            + ", ".join(f"ours ({m}) {mine[m][-1]:.0f}" for m in modes)
+            + f", envs alone {bare[-1]:.0f}",
             flush=True,
         )
-    ratios = [m / t for m, t in zip(mine, theirs, strict=True)]
     out = {
         "sb3_sps": theirs,
-        "ours_sps": mine,
         "env_alone_sps": bare,
-        "ratio_median": float(np.median(ratios)),
-        "ours_of_env_alone": float(np.median([m / b for m, b in zip(mine, bare, strict=True)])),
-        "sb3_of_env_alone": float(np.median([t / b for t, b in zip(theirs, bare, strict=True)])),
+        "sb3_of_env_alone": float(np.median(np.divide(theirs, bare))),
     }
+    print(f"\n{budget} steps x {repeats} repeats, 2 workers, rollouts and updates (medians):")
     print(
-        f"\n{budget} steps x {repeats} repeats, 2 workers, rollouts and updates: SB3 PPO "
-        f"{np.median(theirs):.0f} steps/s, ours (ppo) {np.median(mine):.0f} steps/s (medians); "
-        f"ratio ours / SB3 {' / '.join(f'{x:.2f}' for x in ratios)}, median {out['ratio_median']:.2f}"
-        f"\nthe envs alone (random actions, no learner) {np.median(bare):.0f} steps/s: ours "
-        f"reaches {out['ours_of_env_alone']:.2f} of it, SB3 {out['sb3_of_env_alone']:.2f} (medians)"
+        f"SB3 PPO {np.median(theirs):.0f} steps/s; the envs alone (random actions, no learner, "
+        f"async) {np.median(bare):.0f} steps/s, SB3 reaches {out['sb3_of_env_alone']:.2f} of it"
     )
+    for mode in modes:
+        ratios = np.divide(mine[mode], theirs)
+        out[mode] = {
+            "ours_sps": mine[mode],
+            "ratio_median": float(np.median(ratios)),
+            "ours_of_env_alone": float(np.median(np.divide(mine[mode], bare))),
+        }
+        print(
+            f"ours (ppo, vector {mode}) {np.median(mine[mode]):.0f} steps/s; ratio ours / SB3 "
+            f"{' / '.join(f'{x:.2f}' for x in ratios)}, median {out[mode]['ratio_median']:.2f}; "
+            f"{out[mode]['ours_of_env_alone']:.2f} of the envs alone"
+        )
     return out
 
 

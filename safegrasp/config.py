@@ -20,6 +20,7 @@ from safegrasp.sim.panda import PandaConfig
 CHECKPOINT = "checkpoint.pt"
 FINAL = "final.pt"
 POLICIES = ("flat", "hierarchical")
+VECTORS = ("async", "sync", "workers")
 
 
 @dataclass(frozen=True)
@@ -45,7 +46,10 @@ class TrainConfig:
     num_envs: int = 2
     """Parallel environments (one per core here); must divide steps_per_epoch."""
     vector: str = "async"
-    """async (one worker process per env) or sync (all in this process)."""
+    """async (one worker process per env, stepped in lockstep), sync (all in this
+    process) or workers (each worker process runs its env's share of the epoch with a
+    copy of the policy: about twice as fast on 2 cores; a different run from the
+    other two, see ``safegrasp.rollout``)."""
     run_dir: str = ""
     """Output directory; empty means runs/<algo>-<object>-s<seed>."""
     grasp_mechanics: tuple[str, ...] = PROCESSES
@@ -55,7 +59,8 @@ class TrainConfig:
     tensorboard: bool = True
     """Also write TensorBoard events under run_dir/tb."""
     torch_threads: int = 0
-    """Threads for torch's updates; 0: the cores the env workers leave (sweeps set it)."""
+    """Threads for torch's updates; 0: the cores the env workers leave (``async``), or all
+    of them (``sync``, ``workers``: the envs wait during the update); sweeps set it."""
     normalize_obs: bool = False
     """Normalise observations with running statistics (kept in the checkpoint); the paper does not."""
     policy: str = "flat"
@@ -140,8 +145,8 @@ class TrainConfig:
         if self.algo not in ALGOS:
             raise ValueError(f"unknown algorithm {self.algo!r}; choose one of {list(ALGOS)}")
         ValidationConfig(hold_drift=self.hold_drift)  # refuses a bad value now, not at make
-        if self.vector not in ("async", "sync"):
-            raise ValueError(f"vector={self.vector!r}; allowed: 'async', 'sync'")
+        if self.vector not in VECTORS:
+            raise ValueError(f"vector={self.vector!r}; allowed: {', '.join(map(repr, VECTORS))}")
         if not (isinstance(self.torch_threads, int) and self.torch_threads >= 0):
             raise ValueError(f"torch_threads={self.torch_threads!r} must be an integer >= 0")
         for name in ("demos", "critic_warmup"):

@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import os
 import time
+from functools import partial
 from pathlib import Path
 
 import gymnasium as gym
@@ -33,7 +34,7 @@ from safegrasp.config import CHECKPOINT, FINAL, POLICIES, TrainConfig
 from safegrasp.demos import clone_demos, demo_batch
 from safegrasp.logger import EpochLogger
 from safegrasp.reuse import freeze_reused, reuse_phases
-from safegrasp.rollout import collect_epoch
+from safegrasp.rollout import SegmentWorker, collect_epoch, collect_in_workers, episode_stats
 
 
 def make_env(
@@ -56,14 +57,24 @@ def make_env(
 
 
 def _make_vector(cfg: TrainConfig) -> gym.vector.VectorEnv:
-    fns = [lambda: make_env(cfg, training=True) for _ in range(cfg.num_envs)]
-    vec_cls = gym.vector.AsyncVectorEnv if cfg.vector == "async" else gym.vector.SyncVectorEnv
+    """The run's training envs: in this process (``sync``) or one worker process each
+    (``async``; ``workers``: each a :class:`SegmentWorker`)."""
+    if cfg.vector == "workers":
+        fns = [partial(_segment_worker, cfg, i) for i in range(cfg.num_envs)]
+    else:
+        fns = [lambda: make_env(cfg, training=True) for _ in range(cfg.num_envs)]
+    vec_cls = gym.vector.SyncVectorEnv if cfg.vector == "sync" else gym.vector.AsyncVectorEnv
     return vec_cls(fns, autoreset_mode=AutoresetMode.SAME_STEP)
+
+
+def _segment_worker(cfg: TrainConfig, index: int) -> SegmentWorker:
+    return SegmentWorker(make_env(cfg, training=True), index)
 
 
 def check_same_run(cfg: TrainConfig, saved: dict, path: Path, finished: bool = False) -> None:
     """Raise unless ``saved`` (a run's stored config) is ``cfg`` up to what a resume may
-    change (output options, and the epochs unless the run is ``finished`` and reused);
+    change (output options, sync for async or back, and the epochs unless the run is
+    ``finished`` and reused);
     ``init_from`` paths count as the same where they resolve to the same directory, and
     ``ppo.adv_scope`` is not compared for a flat policy (one network: it changes nothing;
     runs saved before its default changed still resume and are reused)."""
@@ -72,7 +83,9 @@ def check_same_run(cfg: TrainConfig, saved: dict, path: Path, finished: bool = F
         d["init_from"] = str(Path(d["init_from"]).resolve()) if d["init_from"] else ""
         if d["policy"] == "flat":
             d["ppo"].pop("adv_scope")
-    may_change = ("run_dir", "tensorboard", "vector", "torch_threads")
+        if d["vector"] != "workers":  # sync and async make the same run; workers another
+            d["vector"] = "lockstep"
+    may_change = ("run_dir", "tensorboard", "torch_threads")
     for key in may_change if finished else (*may_change, "epochs"):
         mine.pop(key, None)
         theirs.pop(key, None)
@@ -99,6 +112,8 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
     write_json(run_dir / "config.json", cfg.to_dict())
 
     torch.manual_seed(cfg.seed)
+    # async: the workers step while this process runs the policy, so torch gets the cores
+    # they leave; sync and workers: the envs and the update take turns, so all of them.
     left = (os.cpu_count() or 1) - (cfg.num_envs if cfg.vector == "async" else 0)
     torch.set_num_threads(cfg.torch_threads or max(1, left))
     envs = _make_vector(cfg)
@@ -142,7 +157,8 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
             t0 = time.perf_counter()
             if cfg.start_near_end is not None:
                 envs.call("set_start_near", cfg.start_near_at(epoch))
-            stats = collect_epoch(cfg, envs, learner, buf, epoch, totals, norm)
+            collect = collect_in_workers if cfg.vector == "workers" else collect_epoch
+            episodes = collect(cfg, envs, learner.ac, buf, epoch, totals, norm)
             t_roll = time.perf_counter() - t0
             info = learner.update(
                 buf.finish(
@@ -152,12 +168,12 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
                     cfg.ppo.cost_lam,
                     learner.adv_groups(buf.obs),
                 ),
-                stats.pop("episode_costs"),
+                episodes["cost"],
                 policy=epoch >= cfg.critic_warmup,
                 demos=demo_batch(cfg, demos, norm, epoch) if demos is not None else None,
             )
             metrics = {
-                **stats,
+                **episode_stats(episodes),
                 **info,
                 "TotalEnvInteracts": totals["steps"],
                 "CumulativeCost": totals["cost"],

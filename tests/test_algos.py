@@ -254,6 +254,8 @@ def test_experts_route_each_observation_to_its_own_networks():
     assert not torch.allclose(dist.mean[1], before[1])
     assert torch.allclose(dist.stddev[1], torch.full((2,), math.exp(0.5)))
     assert torch.allclose(dist.stddev[0], torch.full((2,), math.exp(-0.5)))
+    for i in range(3):  # one expert's row alone (a rollout step) goes straight to it: the same
+        assert torch.equal(ac.pi.mu(obs[i : i + 1])[0], dist.mean[i])
     # a gradient from expert 0's samples reaches expert 0 alone
     ac.v(obs[:1]).sum().backward()
     assert ac.v.members[0][0].weight.grad.abs().sum() > 0

@@ -14,7 +14,7 @@ from safegrasp.train import TrainConfig, train
 COST_LIMIT = 3.0
 
 
-def toy_config(algo, run_dir, epochs=40, seed=0):
+def toy_config(algo, run_dir, epochs=40, seed=0, vector="sync"):
     return TrainConfig(
         algo=algo,
         env=toy_env.TOY_ID,
@@ -23,7 +23,7 @@ def toy_config(algo, run_dir, epochs=40, seed=0):
         steps_per_epoch=400,
         max_ep_len=toy_env.HORIZON,
         num_envs=2,
-        vector="sync",
+        vector=vector,
         run_dir=str(run_dir),
         tensorboard=False,
         ppo=PPOConfig(
@@ -60,22 +60,85 @@ def test_pid_lagrangian_also_respects_the_limit(tmp_path):
     assert final_cost(tmp_path / "pid") <= 1.2 * COST_LIMIT
 
 
-def test_same_seed_gives_an_identical_csv(tmp_path):
+@pytest.mark.parametrize("vector", ["sync", "workers"])
+def test_same_seed_gives_an_identical_csv(tmp_path, vector):
     for name in ("a", "b"):
-        train(toy_config("cppo", tmp_path / name, epochs=3, seed=4), progress=False)
+        train(toy_config("cppo", tmp_path / name, epochs=3, seed=4, vector=vector), progress=False)
     a = (tmp_path / "a" / "progress.csv").read_text()
     assert a == (tmp_path / "b" / "progress.csv").read_text()
-    train(toy_config("cppo", tmp_path / "c", epochs=3, seed=5), progress=False)
+    train(toy_config("cppo", tmp_path / "c", epochs=3, seed=5, vector=vector), progress=False)
     assert a != (tmp_path / "c" / "progress.csv").read_text()
 
 
-def test_resumed_run_equals_the_uninterrupted_one(tmp_path):
-    train(toy_config("cppo", tmp_path / "full", epochs=6), progress=False)
-    train(toy_config("cppo", tmp_path / "part", epochs=3), progress=False)
-    train(toy_config("cppo", tmp_path / "part", epochs=6), resume=True, progress=False)
+@pytest.mark.parametrize("vector", ["sync", "workers"])
+def test_resumed_run_equals_the_uninterrupted_one(tmp_path, vector):
+    def cfg(name, epochs):
+        return toy_config("cppo", tmp_path / name, epochs=epochs, vector=vector)
+
+    train(cfg("full", 6), progress=False)
+    train(cfg("part", 3), progress=False)
+    train(cfg("part", 6), resume=True, progress=False)
     full = (tmp_path / "full" / "progress.csv").read_text()
     assert full == (tmp_path / "part" / "progress.csv").read_text()
     assert len(read_csv(tmp_path / "part" / "progress.csv")) == 6
+
+
+def test_the_workers_epoch_is_each_env_run_alone_then_merged(tmp_path):
+    """``vector = "workers"``: each worker's share equals that env's epoch run here on its
+    own (its seeds, its normaliser copy), and the buffer, the totals, the episodes and
+    the run's normaliser take every worker's part."""
+    import torch
+
+    from safegrasp.algos import PPOLagrangian
+    from safegrasp.algos.buffer import RolloutBuffer
+    from safegrasp.rollout import SegmentWorker, collect_in_workers
+    from safegrasp.train import _make_vector, make_env
+
+    cfg = replace(toy_config("cppo", tmp_path, epochs=1, vector="workers"), normalize_obs=True)
+    torch.manual_seed(0)
+    ac = PPOLagrangian(1, 1, "cppo", cfg.ppo).ac
+    prior = cfg.normalizer(1)
+    prior.update(np.array([[0.5], [1.5], [4.0]]))  # statistics from earlier epochs
+    norm = cfg.normalizer(1)
+    norm.load_state_dict(prior.state_dict())
+    T = cfg.steps_per_epoch // cfg.num_envs
+    buf, totals = RolloutBuffer(T, 2, 1, 1), {"steps": 0, "cost": 0.0, "faults": 0}
+    envs = _make_vector(cfg)
+    try:
+        episodes = collect_in_workers(cfg, envs, ac, buf, 3, totals, norm)
+    finally:
+        envs.close()
+    alone = [
+        SegmentWorker(make_env(cfg, training=True), i).collect_segment(cfg, ac, prior, 3)
+        for i in range(2)
+    ]
+    for i, part in enumerate(alone):
+        np.testing.assert_array_equal(buf.obs[:, i], part["arrays"]["obs"][:, 0])
+        np.testing.assert_array_equal(buf.act[:, i], part["arrays"]["act"][:, 0])
+        np.testing.assert_array_equal(buf.ends[:, i], part["arrays"]["ends"][:, 0])
+        for key in buf.data:
+            np.testing.assert_array_equal(buf.data[key][:, i], part["arrays"][key][:, 0])
+    assert not np.array_equal(buf.act[:, 0], buf.act[:, 1])  # each env its own noise
+    assert episodes["cost"] == alone[0]["episodes"]["cost"] + alone[1]["episodes"]["cost"]
+    assert totals["steps"] == cfg.steps_per_epoch and buf.t == T
+    assert totals["cost"] == pytest.approx(sum(p["totals"]["cost"] for p in alone))
+    prior.update(np.concatenate([p["norm_rows"] for p in alone]))
+    assert prior.count == norm.count == pytest.approx(3 + cfg.steps_per_epoch + 2, abs=1e-3)
+    np.testing.assert_allclose(norm.mean, prior.mean)
+    np.testing.assert_allclose(norm.var, prior.var)
+    assert prior.state_dict()["count"] == pytest.approx(norm.state_dict()["count"])
+    buf.finish(cfg.ppo.gamma, cfg.ppo.lam, cfg.ppo.cost_gamma, cfg.ppo.cost_lam)  # full
+
+
+def test_a_workers_run_resumes_only_as_a_workers_run(tmp_path):
+    from safegrasp.train import check_same_run
+
+    lockstep = toy_config("cppo", tmp_path, vector="async")
+    check_same_run(replace(lockstep, vector="sync"), lockstep.to_dict(), tmp_path)  # same run
+    with pytest.raises(ValueError, match="vector"):
+        check_same_run(replace(lockstep, vector="workers"), lockstep.to_dict(), tmp_path)
+    with pytest.raises(ValueError, match="vector='threads'; allowed: 'async', 'sync', 'workers'"):
+        replace(lockstep, vector="threads")
 
 
 def test_resume_refuses_another_config(tmp_path):
@@ -124,14 +187,14 @@ def test_a_fresh_run_refuses_to_overwrite(tmp_path):
         train(toy_config("ppo", tmp_path / "r", epochs=1), progress=False)
 
 
-def test_normaliser_statistics_are_checkpointed_and_resume_exactly(tmp_path):
-    from dataclasses import replace
-
+@pytest.mark.parametrize("vector", ["sync", "workers"])
+def test_normaliser_statistics_are_checkpointed_and_resume_exactly(tmp_path, vector):
     from safegrasp.checkpoint import load_checkpoint
     from safegrasp.evaluate import load_policy
 
     def cfg(name, epochs):
-        return replace(toy_config("cppo", tmp_path / name, epochs=epochs), normalize_obs=True)
+        toy = toy_config("cppo", tmp_path / name, epochs=epochs, vector=vector)
+        return replace(toy, normalize_obs=True)
 
     train(cfg("full", 4), progress=False)
     train(cfg("part", 2), progress=False)
@@ -415,7 +478,7 @@ def test_the_reward_scale_reaches_the_learner_and_not_the_statistics():
 
     from safegrasp.algos import PPOLagrangian
     from safegrasp.algos.buffer import RolloutBuffer
-    from safegrasp.rollout import collect_epoch
+    from safegrasp.rollout import collect_epoch, episode_stats
     from safegrasp.train import _make_vector
 
     def epoch(scale):
@@ -425,9 +488,10 @@ def test_the_reward_scale_reaches_the_learner_and_not_the_statistics():
         torch.manual_seed(0)
         learner = PPOLagrangian(1, 1, "ppo", cfg.ppo)
         buf = RolloutBuffer(cfg.steps_per_epoch // cfg.num_envs, cfg.num_envs, 1, 1)
-        stats = collect_epoch(cfg, envs, learner, buf, 0, {"steps": 0, "cost": 0.0, "faults": 0})
+        totals = {"steps": 0, "cost": 0.0, "faults": 0}
+        episodes = collect_epoch(cfg, envs, learner.ac, buf, 0, totals)
         envs.close()
-        return stats, buf.data["rew"].copy()
+        return episode_stats(episodes), buf.data["rew"].copy()
 
     (raw_stats, raw), (scaled_stats, scaled) = epoch(1.0), epoch(0.25)
     np.testing.assert_allclose(scaled, 0.25 * raw)  # the critic's targets: scaled

@@ -75,6 +75,8 @@ class Experts(nn.Module):
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
         flat = obs.reshape(-1, obs.shape[-1])
         idx = expert_index(flat, self.column, len(self.members))
+        if flat.shape[0] and bool((idx == idx[0]).all()):  # one expert (a rollout step): direct
+            return self.members[int(idx[0])](obs)
         out = None
         for k, member in enumerate(self.members):  # each expert sees only its own rows
             rows = torch.nonzero(idx == k).squeeze(-1)

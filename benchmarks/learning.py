@@ -29,12 +29,14 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import time
 from dataclasses import replace
 from functools import partial
 from pathlib import Path
 
 import numpy as np
+import torch
 
 from safegrasp.checkpoint import write_json
 from safegrasp.evaluate import load_policy, run_episodes
@@ -234,6 +236,9 @@ def speed_ratio(base: TrainConfig, budget: int, repeats: int) -> dict | None:
     theirs, bare = [], []
     mine: dict[str, list[float]] = {m: [] for m in modes}
     for r in range(repeats):
+        # SB3 with the torch threads its 2 env workers leave, as our async runner: its
+        # fastest here (with torch's default of one per core it ran at 0.7x of this)
+        torch.set_num_threads(max(1, (os.cpu_count() or 1) - 2))
         s = sb3(base, r, budget)
         if s is None:
             return None

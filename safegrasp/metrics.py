@@ -97,8 +97,10 @@ def failures(records: Sequence[dict]) -> dict[str, int]:
 
 
 def failure_text(counts: dict[str, int]) -> str:
-    """:func:`failures` as one line: ``"3 time out in approach, 1 object off the table"``."""
-    return ", ".join(f"{n} {how}" for how, n in counts.items()) or "none"
+    """:func:`failures` as one line, most frequent first (a JSON file keeps them sorted by
+    name): ``"3 time out in approach, 1 object off the table"``."""
+    ranked = sorted(counts.items(), key=lambda item: -item[1])
+    return ", ".join(f"{n} {how}" for how, n in ranked) or "none"
 
 
 def fmt(value: float | None, spec: str = ".2f") -> str:

@@ -117,3 +117,5 @@ def test_failures_are_counted_by_how_they_ended():
         "2 time out in approach, 1 object off the table, 1 time out in grasp"
     )
     assert failure_text(summarize(rows[:1])["failures"]) == "none"
+    by_name = dict(sorted(m["failures"].items()))  # as eval.json keeps them
+    assert failure_text(by_name) == failure_text(m["failures"])

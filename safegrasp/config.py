@@ -48,7 +48,7 @@ class TrainConfig:
     vector: str = "async"
     """async (one worker process per env, stepped in lockstep), sync (all in this
     process) or workers (each worker process runs its env's share of the epoch with a
-    copy of the policy: about twice as fast on 2 cores; a different run from the
+    copy of the policy: about 1.4x as fast on 2 cores; a different run from the
     other two, see ``safegrasp.rollout``)."""
     run_dir: str = ""
     """Output directory; empty means runs/<algo>-<object>-s<seed>."""

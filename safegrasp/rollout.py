@@ -13,9 +13,9 @@ Two ways to run an epoch (``TrainConfig.vector``):
 * ``workers``: :func:`collect_in_workers` sends each worker process a copy of
   the actor-critic and of the normaliser, and each runs :func:`collect_epoch`
   over its own env for its whole share of the epoch (:class:`SegmentWorker`).
-  No round trip per step, so the workers keep both cores busy (about twice the
-  ``async`` rollout speed here, README "Measured on this machine"). What
-  differs: each worker samples with its own torch generator, seeded from
+  No round trip per step, so the workers keep both cores busy (training about
+  1.4x as fast as ``async`` here; README "Rollouts in the workers", which also
+  shows cPPO learning Lift less well with it, cause unknown). What differs: each worker samples with its own torch generator, seeded from
   ``(seed, epoch, env index)``, and its normaliser sees only its own env's
   observations within the epoch; the run's normaliser takes all of them at
   the epoch's end. So a ``workers`` run is deterministic and resumes exactly,
@@ -163,14 +163,14 @@ class SegmentWorker(gym.Wrapper):
         """This env's ``steps_per_epoch / num_envs`` steps of ``ac`` (normalised by a copy of
         ``norm``); the buffer's arrays, the episodes, the totals and the raw observations
         the normaliser took."""
+        seed = epoch_seeds(cfg.seed, epoch, cfg.num_envs)[self.index]
         torch.set_num_threads(1)
-        torch.manual_seed(epoch_seeds(cfg.seed, epoch, cfg.num_envs)[self.index])
+        torch.manual_seed(seed)
         obs_dim = int(np.prod(self.observation_space.shape))
         act_dim = int(np.prod(self.action_space.shape))
         buf = RolloutBuffer(cfg.steps_per_epoch // cfg.num_envs, 1, obs_dim, act_dim)
         totals = {"steps": 0, "cost": 0.0, "faults": 0}
         local = _Recording(copy.deepcopy(norm)) if norm is not None else None
-        seed = epoch_seeds(cfg.seed, epoch, cfg.num_envs)[self.index]
         episodes = collect_epoch(cfg, self._one, ac, buf, epoch, totals, local, seeds=[seed])
         rows = np.concatenate(local.rows) if local is not None else None
         arrays = {"obs": buf.obs, "act": buf.act, "ends": buf.ends, **buf.data}

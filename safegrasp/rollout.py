@@ -182,7 +182,7 @@ def collect_in_workers(cfg, envs, ac, buf, epoch: int, totals: dict, norm=None) 
     :class:`SegmentWorker`) running its own env's share; ``buf``, ``totals`` and ``norm``
     take what the workers return, in env order."""
     parts = envs.call("collect_segment", cfg, ac, norm, epoch)
-    episodes: dict = {"ret": [], "cost": [], "len": [], "success": []}
+    episodes: dict = {key: [] for key in parts[0]["episodes"]}
     for i, part in enumerate(parts):
         for key, value in part["arrays"].items():
             target = buf.data[key] if key in buf.data else getattr(buf, key)

@@ -1,6 +1,7 @@
 """Learning benchmark: PPO and cPPO on PandaLift-v0 (cube) at the paper's budget, and SB3's PPO.
 
-Trains (or reuses) ``--out/<algo>-s<seed>`` for seeds 0..N-1 with the paper's
+Trains (or reuses) ``--out/<algo>-s<seed>`` for seeds F..F+N-1 (``--first-seed F``,
+0 by default; a config tuned on seeds 0-4 is judged on fresh ones, e.g. 100) with the paper's
 defaults (200 epochs x 1000 steps; the same runs as ``safegrasp compare``),
 then, if stable-baselines3 is installed (bench-only: ``pip install
 stable-baselines3``), SB3's PPO on the same env, budget and worker count.
@@ -12,7 +13,7 @@ and the steps/s ratio ours / SB3
 (overall: rollouts and updates; ``--sb3-steps`` gives SB3 a shorter budget
 when only its speed is wanted).
 
-    python benchmarks/learning.py [--seeds 3] [--steps 200000] [--out runs/compare]
+    python benchmarks/learning.py [--seeds 3] [--first-seed 0] [--steps 200000] [--out runs/compare]
         [--config FILE]   (a TrainConfig file, as for ``safegrasp train --config``)
         [--policy flat|hierarchical] [--vector async|sync|workers]   (instead of the config's)
         [--episodes 40] [--algos ppo cppo pid]
@@ -113,6 +114,7 @@ def sb3(base: TrainConfig, seed: int, steps: int) -> dict | None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=3)
+    parser.add_argument("--first-seed", type=int, default=0, help="seed of the first run")
     parser.add_argument("--steps", type=int, default=200_000)
     parser.add_argument("--out", default="runs/compare")
     parser.add_argument(
@@ -163,12 +165,12 @@ def main() -> None:
     for algo in [] if args.speed_only else args.algos:
         table[algo] = [
             ours(base, algo, s, args.steps, out, args.episodes, args.retry_stall)
-            for s in range(args.seeds)
+            for s in range(args.first_seed, args.first_seed + args.seeds)
         ]
     if table:
         print(
             f"{base.env}, cube, {base.policy} policy, {args.steps} steps, "
-            f"seeds 0..{args.seeds - 1}, 2 envs\n"
+            f"seeds {args.first_seed}..{args.first_seed + args.seeds - 1}, 2 envs\n"
         )
         print(
             "| algorithm | final success (last 10 epochs) | AverageEpCost (last 10) | CostRate | "

@@ -13,7 +13,7 @@ from pathlib import Path
 
 from safegrasp.algos import ALGOS, PPOConfig, RunningNormalizer
 from safegrasp.envs.config import START_OPTIONS, RewardConfig
-from safegrasp.grasp import PROCESSES
+from safegrasp.grasp import PROCESSES, GripConfig
 from safegrasp.grasp.validation import ValidationConfig
 from safegrasp.sim.panda import PandaConfig
 
@@ -71,6 +71,13 @@ class TrainConfig:
     guard_descent: float = 0.0
     """The env's guarded descent (``EnvConfig.guard_descent``, m; in training and
     evaluation alike, as it is part of the env): 0, the paper's, is off."""
+    align_grasp: float = 0.0
+    """The env's final alignment onto the grasp point (``EnvConfig.align_grasp``, m; in
+    training and evaluation alike): 0 is off."""
+    auto_close: bool = False
+    """The env's adaptive gripper closes by itself in the grasp phase once the grasp point
+    lies between the fingers (``GripConfig.auto_close``; in training and evaluation
+    alike): False, the policy's command decides."""
     retry_stall: int = 0
     """The env's retry of a stalled approach (``EnvConfig.retry_stall``, steps; in
     training and evaluation alike): 0, the paper's, is off."""
@@ -107,6 +114,10 @@ class TrainConfig:
     start_air: float = 0.0
     """Training envs only, Place: probability of starting with the object held anywhere
     in the air above the obstacle (``EnvConfig.start_air``; the carry's exploring starts)."""
+    start_over: float = 0.0
+    """Training envs only: probability of starting with the open gripper anywhere between
+    the layout's start and the object, above the obstacle (``EnvConfig.start_over``; the
+    approach's exploring starts)."""
     start_near_end: float | None = None
     """If set, ``start_near`` changes linearly over the epochs from ``start_near`` (first
     epoch) to this (last epoch): a curriculum that ends at the evaluation's start."""
@@ -206,8 +217,10 @@ class TrainConfig:
             "obs_mode": self.obs_mode,
             "grasp_mechanics": tuple(self.grasp_mechanics),
             "guard_descent": self.guard_descent,
+            "align_grasp": self.align_grasp,
             "retry_stall": self.retry_stall,
             "validation": ValidationConfig(hold_drift=self.hold_drift),
+            "grip": GripConfig(auto_close=self.auto_close),
             "panda": PandaConfig(joint_speed_limits=self.joint_speed_limits),
             "release_zone": self.release_zone,
             "goal_after_grip": self.goal_after_grip,

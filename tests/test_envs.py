@@ -475,3 +475,44 @@ def test_a_run_passes_its_joint_speed_limits_to_the_env():
         env = make_env(TrainConfig(joint_speed_limits=on))
         assert env.unwrapped.config.panda.joint_speed_limits is on
         env.close()
+
+
+def test_an_over_start_puts_the_open_hand_above_the_obstacle_between_start_and_object():
+    from safegrasp.envs.starts import over_box
+
+    env = make(start_over=1.0)
+    box = over_box(env.unwrapped.config)
+    assert box[2][0] > env.unwrapped.config.layout.obstacle_size[2]  # above the obstacle
+    points = []
+    for seed in range(6):
+        env.reset(seed=seed)
+        u = env.unwrapped
+        ee = u.panda.ee_position()
+        assert all(lo - 0.01 <= v <= hi + 0.01 for v, (lo, hi) in zip(ee, box, strict=True)), ee
+        _, _, _, _, info = env.step(np.zeros(4, dtype=np.float32))
+        assert info["phase"] == "approach" and info["cost"] == 0.0 and not u.grasped
+        points.append(ee)
+    assert np.ptp(np.array(points), axis=0).min() > 0.05, points  # drawn, not one point
+    with pytest.raises(ValueError, match=r"start_near=0.5 \+ .*start_over=0.6"):
+        make(start_near=0.5, start_over=0.6)
+
+
+def test_the_final_alignment_centres_the_open_hand_and_leaves_a_far_one_alone():
+    offsets = {}
+    for align in (0.0, 0.03):
+        env = make(start_near=1.0, align_grasp=align)
+        env.reset(seed=3)
+        u = env.unwrapped
+        for _ in range(3):  # down towards the grasp point, no horizontal command
+            env.step(np.array([0.0, 0.0, -0.5, -1.0], dtype=np.float32))
+        off = u.panda.ee_position()[:2] - u._grasp_target()[:2]
+        offsets[align] = float(np.hypot(*off))
+        env.close()
+    assert offsets[0.0] > 0.01 and offsets[0.03] < 0.004, offsets
+    far = [make(align_grasp=a) for a in (0.0, 0.03)]  # the paper's start: 30 cm away
+    obs = [e.reset(seed=1)[0] for e in far]
+    for _ in range(3):
+        obs = [e.step(np.array([0.2, 0.5, -0.3, -1.0], dtype=np.float32))[0] for e in far]
+    np.testing.assert_array_equal(obs[0], obs[1])
+    with pytest.raises(ValueError, match="align_grasp=0.5"):
+        make(align_grasp=0.5)

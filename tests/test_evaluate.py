@@ -189,3 +189,30 @@ def test_an_evaluation_with_the_stall_retry_is_kept_apart_from_the_run_as_traine
 def test_a_bad_stall_retry_for_evaluation_is_named(tiny_run):
     with pytest.raises(ValueError, match="retry_stall=-3"):
         evaluate(tiny_run, objects=["cube"], episodes=1, retry_stall=-3)
+
+
+def test_the_route_trace_counts_the_same_touches_as_the_evaluation(tiny_run):
+    import importlib.util
+    from pathlib import Path
+
+    from safegrasp.evaluate import run_episodes
+    from safegrasp.train import make_env
+
+    path = Path(__file__).parents[1] / "benchmarks" / "trace.py"
+    spec = importlib.util.spec_from_file_location("trace_benchmark", path)
+    trace = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(trace)
+    actor, cfg = load_policy(tiny_run)
+    env = make_env(cfg, object="cube")
+    try:
+        records = [trace.trace_episode(env, actor, seed) for seed in (7, 8)]
+    finally:
+        env.close()
+    evaluated = run_episodes(actor, cfg, "cube", 2, 7)
+    assert [r["touches"] for r in records] == [int(e["cost"]) for e in evaluated]
+    assert [r["success"] for r in records] == [e["success"] for e in evaluated]
+    for r in records:
+        assert r["route"] in ("over", "around", "never crossed")
+        assert (r["crossing"] is None) == (r["route"] == "never crossed")
+    counts = [int(part.split(": ")[1].split()[0]) for part in trace.summary(records).split("; ")]
+    assert sum(counts) == len(records)  # each episode in one route's line

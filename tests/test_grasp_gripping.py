@@ -62,3 +62,13 @@ def test_release_debounce_needs_consecutive_open_commands():
     assert not g.should_close(False, near)  # the third consecutive open releases
     with pytest.raises(ValueError, match="release_steps=0"):
         GripConfig(release_steps=0)
+
+
+def test_auto_close_closes_in_the_grasp_phase_once_in_proximity_whatever_the_command():
+    near, far = np.array([0.005, 0.0, 0.0]), np.array([0.05, 0.0, 0.0])
+    auto = AdaptiveGripper(GripConfig(auto_close=True))
+    assert not auto.should_close(False, far, grasping=True)  # not yet between the fingers
+    assert not auto.should_close(False, near, grasping=False)  # another phase: the command
+    assert auto.should_close(False, near, grasping=True)
+    plain = AdaptiveGripper(GripConfig())
+    assert not plain.should_close(False, near, grasping=True)  # off: the command decides

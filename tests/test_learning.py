@@ -401,6 +401,13 @@ def test_the_start_curriculum_is_for_training_only():
     assert make_env(guarded).unwrapped.config.guard_descent == 0.02
     with pytest.raises(ValueError, match="guard_descent=-1"):
         TrainConfig(guard_descent=-1)
+    aided = make_env(TrainConfig(align_grasp=0.03, auto_close=True)).unwrapped.config
+    assert (aided.align_grasp, aided.grip.auto_close) == (0.03, True)  # evaluation too
+    over = make_env(TrainConfig(start_over=0.2), training=True).unwrapped.config
+    assert (
+        over.start_over == 0.2
+        and make_env(TrainConfig(start_over=0.2)).unwrapped.config.start_over == 0.0
+    )
 
 
 def test_an_annealed_start_curriculum_reaches_the_training_envs(tmp_path, monkeypatch):
@@ -460,6 +467,12 @@ def test_the_shipped_curriculum_configs_load():
     assert place_bc == replace(reuse, **held, **bc, ppo=replace(reuse.ppo, adv_scope="expert"))
     dapg = TrainConfig.from_file(configs / "place_dapg.toml")  # session 13's: the cloning kept on
     assert dapg == replace(place_bc, demo_weight=1.0)
+    over = TrainConfig.from_file(configs / "lift_over.toml")  # session 17's remedies
+    assert over == replace(hold, start_near=0.3, start_over=0.2)
+    align = TrainConfig.from_file(configs / "lift_align.toml")
+    assert align == replace(hold, align_grasp=0.03)
+    grasp = TrainConfig.from_file(configs / "lift_grasp.toml")
+    assert grasp == replace(align, auto_close=True)
 
 
 def test_per_dimension_log_std_survives_the_saved_config(tmp_path):

@@ -19,7 +19,14 @@ from safegrasp.sim.world import PhysicsConfig
 
 TASKS = ("reach", "lift", "place")
 OBS_MODES = ("paper", "full")
-START_OPTIONS = ("start_near", "start_holding", "start_shelf", "start_route", "start_air")
+START_OPTIONS = (
+    "start_near",
+    "start_holding",
+    "start_shelf",
+    "start_route",
+    "start_air",
+    "start_over",
+)
 """The start-state curricula (:mod:`safegrasp.envs.starts`): probabilities of one draw."""
 RELEASE_ZONES = ("goal", "shelf")
 """Where Place's release phase may begin (``EnvConfig.release_zone``)."""
@@ -226,12 +233,22 @@ class EnvConfig:
     there by the env's own steps. Exploring starts for the carry: its whole field, the
     overshoots too, gets data, not only the states its own policy visits; 0 for
     evaluation."""
+    start_over: float = 0.0
+    """Probability that a reset puts the open gripper anywhere in the space the approach
+    crosses, above the obstacle (:func:`safegrasp.envs.starts.over_box`): exploring
+    starts for the approach; 0 for evaluation."""
     guard_descent: float = 0.0
     """If > 0: while the object is not held and the fingers are not closing, the
     end-effector target stays above the object's top (fingertips clear) unless it
     is within this horizontal distance (m) of the grasp point, so the fingers come
     down around the object, not onto or beside it
     (:func:`safegrasp.grasp.targeting.guard_descent`). 0: off, the paper's."""
+    align_grasp: float = 0.0
+    """If > 0: while nothing is held and the fingers are not closing, an end effector
+    within this horizontal distance (m) of the grasp point is moved onto it
+    horizontally (position targeting's final alignment,
+    :func:`safegrasp.grasp.targeting.align_to_grasp`; the policy still sets the height
+    and the gripper). 0: off."""
     retry_stall: int = 0
     """If > 0: an approach that has stalled for this many steps before any grip (the
     open hand below the pre-grasp height, nothing held, no closer by 5 mm;
@@ -298,6 +315,8 @@ class EnvConfig:
             raise ValueError(
                 f"retry_stall={self.retry_stall!r} must be an integer in [0, 100] steps"
             )
+        if not (0.0 <= self.align_grasp <= 0.1):
+            raise ValueError(f"align_grasp={self.align_grasp!r} must be in [0, 0.1] m")
         if not (0.0 <= self.guard_descent <= 0.1):
             raise ValueError(f"guard_descent={self.guard_descent!r} must be in [0, 0.1] m")
         for name in ("start_shelf", "start_route", "start_air"):

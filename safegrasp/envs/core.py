@@ -42,6 +42,7 @@ from safegrasp.grasp import (
     AdaptiveGripper,
     GripValidator,
     ObjectGeometry,
+    align_to_grasp,
     extract_geometry,
     grasp_point,
     grasp_yaw,
@@ -160,8 +161,7 @@ class SafeGraspEnv(gym.Env):
     def _geometry(self) -> ObjectGeometry:
         if self.config.uses("geometry"):
             return extract_geometry(self.world, "object")
-        # Without geometry extraction the env knows only the object's position.
-        pos, orn = self.world.pose("object")
+        pos = self.world.pose("object")[0]  # without geometry extraction: its position only
         return ObjectGeometry("unknown", np.zeros(3), pos, 0.0, None, 0.0, 0.0)
 
     def _goal(self) -> np.ndarray:
@@ -191,11 +191,14 @@ class SafeGraspEnv(gym.Env):
         target = ee + a[:3] * cfg.action_scale
         if cfg.guard_descent and not held and not self.gripper.closing:
             target = guard_descent(target, self.geom, self._grasp_target(), cfg.guard_descent)
+        if cfg.align_grasp and not held and not self.gripper.closing:
+            target = align_to_grasp(target, ee, self._grasp_target(), cfg.align_grasp)
         target = np.clip(target, self._ws_low, self._ws_high)
         self.panda.move_to(target, yaw=self._target_yaw(held, self.panda.yaw))
         close, force = bool(a[3] > 0), cfg.panda.finger_force
         if cfg.uses("adaptive"):
-            close = self.gripper.should_close(close, self._grasp_target() - ee)
+            grasping = self.coordinator.name == "grasp"
+            close = self.gripper.should_close(close, self._grasp_target() - ee, grasping)
             if close:
                 force = self.gripper.force(
                     self.forces,
@@ -206,9 +209,7 @@ class SafeGraspEnv(gym.Env):
         self.panda.set_gripper(close, force)
 
         touched = [False]
-        panda_id, obstacle_id, object_id = (
-            self.world.body(n) for n in ("panda", "obstacle", "object")
-        )
+        panda_id, obstacle_id, object_id = map(self.world.body, ("panda", "obstacle", "object"))
         client = self.world.client
 
         def check_cost() -> None:
@@ -307,9 +308,7 @@ class SafeGraspEnv(gym.Env):
             raise ValueError(f"action dtype {a.dtype} is not a real number type")
         a = a.astype(np.float64)
         if not np.all(np.isfinite(a)):
-            raise ValueError(
-                f"action {a.tolist()} has a NaN or infinite entry; entries must be finite"
-            )
+            raise ValueError(f"action {a.tolist()} has a NaN or infinite entry (must be finite)")
         return np.clip(a, -1.0, 1.0)
 
     def _distances(self, ee: np.ndarray) -> tuple[float, float]:

@@ -21,6 +21,11 @@ are unchanged), in this order:
   "holding", and carried to a point drawn in ``AIR_BOX`` (up first, then across, over
   the obstacle): exploring starts for the carry, which otherwise sees only the states
   its own policy reaches (and learns nothing where a committed policy never goes);
+- "over" (``start_over``): the open gripper anywhere in the space the approach crosses
+  (:func:`over_box`: from the layout's start to above the object, higher than the
+  obstacle): exploring starts for the approach, whose critic otherwise sees only the
+  route its own policy takes (a policy that dives beside the obstacle never learns
+  that the way over it leads onto the object);
 - "layout": the rest.
 
 A held start runs the env's own steps (close until the grip validates, lift, hold
@@ -74,7 +79,7 @@ HELD_STARTS = ("holding", "shelf", "route", "air")
 
 
 def start_kind(config: EnvConfig, rng: np.random.Generator) -> str:
-    """The kind of start ("holding", "near", "shelf", "route", "air" or "layout") for the
+    """The kind of start ("holding", "near", "shelf", "route", "air", "over" or "layout") for the
     next episode."""
     kinds = {
         "holding": config.start_holding,
@@ -82,6 +87,7 @@ def start_kind(config: EnvConfig, rng: np.random.Generator) -> str:
         "shelf": config.start_shelf,
         "route": config.start_route,
         "air": config.start_air,
+        "over": config.start_over,
     }
     if sum(kinds.values()) <= 0:
         return "layout"
@@ -103,6 +109,26 @@ def route_spot(rng: np.random.Generator) -> tuple[np.ndarray, float]:
     """A route start's object position (x, y) and how high to hold it (m)."""
     (x, y) = ROUTE_SPOTS[int(rng.integers(len(ROUTE_SPOTS)))]
     return np.array([rng.uniform(*x), rng.uniform(*y)]), float(rng.uniform(*ROUTE_LIFT))
+
+
+OVER_MARGIN = (0.08, 0.03, 0.04)
+"""How far (m) an over start's box reaches past the layout's start and object in x, above
+the obstacle's top (the fingertips clear it), and above the start's height."""
+
+
+def over_box(config: EnvConfig) -> tuple[tuple[float, float], ...]:
+    """Where (x, y, z ranges, m) an over start puts the end effector: between the layout's
+    start and its object's centre (widened by ``OVER_MARGIN[0]`` in x), from
+    ``OVER_MARGIN[1]`` above the obstacle's top to ``OVER_MARGIN[2]`` above the start.
+    With the Lift layout: x 0.37-0.58, y -0.25-0.08, z 0.21-0.32."""
+    lay = config.layout
+    (sx, sy, sz), (ox, oy) = lay.ee_start, lay.object_center
+    mx, mz, mtop = OVER_MARGIN
+    return (
+        (min(sx, ox) - mx, max(sx, ox) + mx),
+        (min(sy, oy), max(sy, oy)),
+        (lay.obstacle_size[2] + mz, sz + mtop),
+    )
 
 
 def air_spot(rng: np.random.Generator) -> np.ndarray:
@@ -133,6 +159,8 @@ def ee_start(
         return grasp_target + rng.uniform(low, high)
     if kind in HELD_STARTS:
         return np.asarray(grasp_target, dtype=float)
+    if kind == "over":
+        return np.array([rng.uniform(*r) for r in over_box(config)])
     return np.array(config.layout.ee_start)
 
 

@@ -5,7 +5,10 @@ between the open fingers (within ``proximity_xy`` horizontally and
 ``proximity_z`` vertically of the end-effector point); until then the
 fingers stay open, so an early "close" cannot leave them shut above the
 object. Once closing has begun it continues until the command turns to
-"open". This is the paper's "adjusts grip based on proximity" (§5.3).
+"open". This is the paper's "adjusts grip based on proximity" (§5.3). With
+``auto_close`` the fingers also close by themselves, in the grasp phase, once the
+grasp point lies between them: the grasp's decision to close is then the
+gripper's, not the policy's.
 
 Closing on empty space uses the full bound so the fingers close fully and
 fast. Once both fingers touch, the force follows what the object needs to
@@ -46,6 +49,11 @@ class GripConfig:
     """Horizontal distance (m) from the grasp point within which a close command acts."""
     proximity_z: float = 0.025
     """Vertical distance (m) from the grasp point within which a close command acts."""
+    auto_close: bool = False
+    """Close in the grasp phase once in proximity, whatever the command (ours; off: the
+    policy's command decides). A learned grasp network whose gripper mean settled below
+    0 waits at the grasp point with the fingers open, its noise too small to close
+    them (README, "Fresh seeds and how they fail")."""
     release_steps: int = 2
     """Consecutive "open" commands that release a closing grip (a debounce; 1: at once).
     Two: one noisy "open" sample no longer drops a grip that a learning policy holds."""
@@ -75,21 +83,21 @@ class AdaptiveGripper:
         self.closing = False
         self.open_count = 0
 
-    def should_close(self, command: bool, offset: np.ndarray) -> bool:
-        """Whether the fingers close this step, given the policy's command and the
-        offset (m, world) from the end effector to the grasp point."""
+    def should_close(self, command: bool, offset: np.ndarray, grasping: bool = False) -> bool:
+        """Whether the fingers close this step, given the policy's command, the
+        offset (m, world) from the end effector to the grasp point, and whether the
+        task is in its grasp phase (with ``auto_close``: a close command then)."""
+        cfg = self.config
+        off = np.asarray(offset)
+        near = bool(np.hypot(off[0], off[1]) <= cfg.proximity_xy and abs(off[2]) <= cfg.proximity_z)
+        command = command or (grasping and cfg.auto_close and near)
         if not command:
             self.open_count += 1
             if self.open_count >= self.config.release_steps:
                 self.closing = False
             return self.closing
         self.open_count = 0
-        if not self.closing:
-            off = np.asarray(offset)
-            cfg = self.config
-            self.closing = bool(
-                np.hypot(off[0], off[1]) <= cfg.proximity_xy and abs(off[2]) <= cfg.proximity_z
-            )
+        self.closing = self.closing or near
         return self.closing
 
     def force(

@@ -30,6 +30,27 @@ def grasp_offset(geom: ObjectGeometry, ee_position: np.ndarray) -> np.ndarray:
     return grasp_point(geom) - np.asarray(ee_position)
 
 
+def align_to_grasp(
+    target: np.ndarray, ee: np.ndarray, grasp: np.ndarray, radius: float
+) -> np.ndarray:
+    """The end-effector ``target`` (m) with its horizontal part on the ``grasp`` point
+    once the end effector ``ee`` is within ``radius`` (m, horizontally) of it; its
+    height as given.
+
+    Placement's last centimetres (the paper's "ensuring precise gripper
+    placement"): the learned approach and grasp networks bring the open hand within a
+    few centimetres and then often stop there, 2-3 cm off, where the fingers cannot
+    close (``GripConfig.proximity_xy``) and their mean action is 0 (README, "Fresh
+    seeds and how they fail"). The policy still sets the height and the gripper
+    command (an option of the env, ``EnvConfig.align_grasp``; the paper does not say
+    how). Alone it made things worse: see the README.
+    """
+    target = np.array(target, dtype=float)
+    if np.hypot(*(np.asarray(ee)[:2] - np.asarray(grasp)[:2])) <= radius:
+        target[:2] = np.asarray(grasp)[:2]
+    return target
+
+
 def guard_descent(
     target: np.ndarray, geom: ObjectGeometry, grasp: np.ndarray, tolerance: float
 ) -> np.ndarray:

@@ -403,11 +403,9 @@ def test_the_start_curriculum_is_for_training_only():
         TrainConfig(guard_descent=-1)
     aided = make_env(TrainConfig(align_grasp=0.03, auto_close=True)).unwrapped.config
     assert (aided.align_grasp, aided.grip.auto_close) == (0.03, True)  # evaluation too
-    over = make_env(TrainConfig(start_over=0.2), training=True).unwrapped.config
-    assert (
-        over.start_over == 0.2
-        and make_env(TrainConfig(start_over=0.2)).unwrapped.config.start_over == 0.0
-    )
+    over = TrainConfig(start_over=0.2)  # a start curriculum: training envs only
+    assert make_env(over, training=True).unwrapped.config.start_over == 0.2
+    assert make_env(over).unwrapped.config.start_over == 0.0
 
 
 def test_an_annealed_start_curriculum_reaches_the_training_envs(tmp_path, monkeypatch):

@@ -21,6 +21,7 @@ CHECKPOINT = "checkpoint.pt"
 FINAL = "final.pt"
 POLICIES = ("flat", "hierarchical")
 VECTORS = ("async", "sync", "workers")
+CONSTRAIN = ("all", "layout")
 
 
 @dataclass(frozen=True)
@@ -66,6 +67,13 @@ class TrainConfig:
     policy: str = "flat"
     """flat (one network) or hierarchical (one network per phase, chosen by the
     coordinator's phase; each phase rewarded by its own terms; needs obs_mode full)."""
+    phase_groups: tuple[int, ...] = ()
+    """Hierarchical policies: the network of each of the task's phases, in order, e.g.
+    ``(0, 0, 1)`` on Lift: the approach and the grasp share one network (which sees the
+    phase in its input), the lift has its own. Empty: one network per phase. Phases
+    rewarded by their own terms either way; a shared network has no hand-over at
+    the phases' boundary for two networks to take turns at. ``(0, 0, 1)`` measured
+    no better on fresh seeds (README, session 18)."""
     reward: RewardConfig = field(default_factory=RewardConfig)
     """Reward weights of the safegrasp envs (``--reward.precision-scale 0.05``, ...)."""
     guard_descent: float = 0.0
@@ -78,6 +86,12 @@ class TrainConfig:
     """The env's adaptive gripper closes by itself in the grasp phase once the grasp point
     lies between the fingers (``GripConfig.auto_close``; in training and evaluation
     alike): False, the policy's command decides."""
+    grasp_exit: float = 0.0
+    """The env's hysteresis at the grasp phase's edge (``EnvConfig.grasp_exit``, m; in
+    training and evaluation alike): 0, one boundary at 3 cm."""
+    release_steps: int = 2
+    """The env's adaptive gripper: consecutive "open" commands that stop a closing grip
+    (``GripConfig.release_steps``; in training and evaluation alike); 2, as before."""
     retry_stall: int = 0
     """The env's retry of a stalled approach (``EnvConfig.retry_stall``, steps; in
     training and evaluation alike): 0, the paper's, is off."""
@@ -151,11 +165,21 @@ class TrainConfig:
     critic_warmup: int = 0
     """Epochs at the start in which only the critics (and the multiplier) learn, the policy
     left as it is (with ``demos``: as cloned)."""
+    constrain: str = "all"
+    """Which training episodes' costs the multiplier constrains (their mean is J_c):
+    "all" (the reference's: every finished episode), or "layout": only those from the
+    layout's start (the paper's initial state, the one evaluation uses). With start
+    curricula most episodes start near or holding the object at almost no cost, so
+    "all" averages a costly approach down below the limit. Either way every episode
+    trains the policy and both critics. At Lift's limit of 25 "layout" changed nothing:
+    that cost too stays under it (README, session 18)."""
 
     def __post_init__(self) -> None:
         if self.algo not in ALGOS:
             raise ValueError(f"unknown algorithm {self.algo!r}; choose one of {list(ALGOS)}")
         ValidationConfig(hold_drift=self.hold_drift)  # refuses a bad value now, not at make
+        if self.constrain not in CONSTRAIN:
+            raise ValueError(f"constrain={self.constrain!r}; allowed: {list(CONSTRAIN)}")
         if self.vector not in VECTORS:
             raise ValueError(f"vector={self.vector!r}; allowed: {', '.join(map(repr, VECTORS))}")
         if not (isinstance(self.torch_threads, int) and self.torch_threads >= 0):
@@ -189,6 +213,8 @@ class TrainConfig:
                 f"policy='hierarchical' needs a safegrasp env with obs_mode='full' (the phase "
                 f"is in the full observation); got env={self.env!r}, obs_mode={self.obs_mode!r}"
             )
+        if self.phase_groups:
+            self._check_phase_groups()
         if self.init_from and self.policy != "hierarchical":
             raise ValueError(
                 f"init_from={self.init_from!r} reuses phase networks: it needs "
@@ -205,6 +231,23 @@ class TrainConfig:
                 end = {**self.starts(), "start_near": self.start_near_end}
                 EnvConfig.from_kwargs(task=task_of(self.env), **end)
 
+    def _check_phase_groups(self) -> None:
+        from safegrasp.envs import task_of
+        from safegrasp.envs.phases import TASK_PHASES
+
+        groups, phases = list(self.phase_groups), TASK_PHASES[task_of(self.env)]
+        if self.policy != "hierarchical" or self.init_from:
+            raise ValueError(
+                f"phase_groups={groups!r} groups a hierarchical policy's phases: it needs "
+                f"policy='hierarchical' and no init_from (got {self.policy!r}, "
+                f"init_from={self.init_from!r})"
+            )
+        if len(groups) != len(phases) or sorted(set(groups)) != list(range(max(groups) + 1)):
+            raise ValueError(
+                f"phase_groups={groups!r} must give each of the phases {list(phases)} a "
+                f"network, numbered 0, 1, ... without gaps"
+            )
+
     def env_options(self) -> dict:
         """The safegrasp env options (``EnvConfig`` fields) of this run, but the start
         curricula (:meth:`starts`, training envs only)."""
@@ -220,7 +263,8 @@ class TrainConfig:
             "align_grasp": self.align_grasp,
             "retry_stall": self.retry_stall,
             "validation": ValidationConfig(hold_drift=self.hold_drift),
-            "grip": GripConfig(auto_close=self.auto_close),
+            "grasp_exit": self.grasp_exit,
+            "grip": GripConfig(auto_close=self.auto_close, release_steps=self.release_steps),
             "panda": PandaConfig(joint_speed_limits=self.joint_speed_limits),
             "release_zone": self.release_zone,
             "goal_after_grip": self.goal_after_grip,
@@ -239,16 +283,19 @@ class TrainConfig:
         return self.start_near + (self.start_near_end - self.start_near) * frac
 
     @property
-    def experts(self) -> tuple[int, int]:
-        """(networks, observation column that selects one): (1, -1) for a flat
-        policy, (phases of the task, the phase entry) for a hierarchical one."""
+    def experts(self) -> tuple[int, int, tuple[int, ...]]:
+        """(networks, observation column that selects one, each phase's network): (1,
+        -1, ()) for a flat policy, (phases of the task or of ``phase_groups``, the phase
+        entry, ``phase_groups``) for a hierarchical one."""
         if self.policy == "flat":
-            return 1, -1
+            return 1, -1, ()
         from safegrasp.envs import task_of
         from safegrasp.envs.observation import index
         from safegrasp.envs.phases import TASK_PHASES
 
-        return len(TASK_PHASES[task_of(self.env)]), index("full")["phase"]
+        count = max(self.phase_groups) + 1 if self.phase_groups else None
+        phases = len(TASK_PHASES[task_of(self.env)])
+        return count or phases, index("full")["phase"], tuple(self.phase_groups)
 
     def normalizer(self, obs_dim: int) -> RunningNormalizer | None:
         """The run's observation normaliser (the expert-selecting entry passes through)."""
@@ -282,8 +329,9 @@ class TrainConfig:
                 if name in ppo:
                     ppo[name] = tuple(ppo[name])
             data["ppo"] = PPOConfig(**ppo)
-        if "grasp_mechanics" in data:
-            data["grasp_mechanics"] = tuple(data["grasp_mechanics"])
+        for name in ("grasp_mechanics", "phase_groups"):
+            if name in data:
+                data[name] = tuple(data[name])
         if "reward" in data:
             reward_known = {f.name for f in fields(RewardConfig)}
             bad = sorted(set(data["reward"]) - reward_known)

@@ -38,21 +38,24 @@ def epoch_seeds(seed: int, epoch: int, n: int) -> list[int]:
     return [int(np.random.SeedSequence([seed, epoch, i]).generate_state(1)[0]) for i in range(n)]
 
 
-def from_final(infos: dict, key: str, ended: np.ndarray, default: float = 0.0) -> np.ndarray:
-    """``infos[key]`` per env, taking the ended envs' values from ``final_info`` (SAME_STEP)."""
+def from_final(
+    infos: dict, key: str, ended: np.ndarray, default=0.0, dtype=np.float64
+) -> np.ndarray:
+    """``infos[key]`` per env, taking the ended envs' values from ``final_info`` (SAME_STEP);
+    ``default`` where no env gives it (``dtype`` object for a string such as "start")."""
     n = len(ended)
-    value = np.asarray(infos.get(key, np.full(n, default)), dtype=np.float64).copy()
+    value = np.asarray(infos.get(key, np.full(n, default, dtype=dtype)), dtype=dtype).copy()
     final = infos.get("final_info")
     if final is not None and key in final:
         mask = np.asarray(infos["_final_info"]) & ended
-        value[mask] = np.asarray(final[key], dtype=np.float64)[mask]
+        value[mask] = np.asarray(final[key], dtype=dtype)[mask]
     return value
 
 
 def collect_epoch(cfg, envs, ac, buf, epoch: int, totals: dict, norm=None, seeds=None) -> dict:
     """Fill ``buf`` with one epoch of ``ac`` (an ActorCritic) acting in ``envs``; return
-    the finished episodes' returns, costs, lengths and successes (lists, see
-    :func:`episode_stats`).
+    the finished episodes' returns, costs, lengths, successes and kinds of start (lists,
+    see :func:`episode_stats`; "layout" for an env that gives no ``info["start"]``).
 
     With a normaliser, the policy and the buffer see normalised observations;
     the statistics update after each step from the raw ones. ``seeds``: the
@@ -66,7 +69,7 @@ def collect_epoch(cfg, envs, ac, buf, epoch: int, totals: dict, norm=None, seeds
         norm.update(raw)
     obs = scale(raw)
     ep_ret, ep_cost, ep_len = np.zeros(N), np.zeros(N), np.zeros(N, dtype=int)
-    done_ret, done_cost, done_len, done_success = [], [], [], []
+    done_ret, done_cost, done_len, done_success, done_start = [], [], [], [], []
     pending = np.zeros(N, dtype=bool)  # envs whose last step bootstraps from this obs
     for t in range(buf.steps):
         obs_t = torch.as_tensor(obs, dtype=torch.float32)
@@ -78,6 +81,7 @@ def collect_epoch(cfg, envs, ac, buf, epoch: int, totals: dict, norm=None, seeds
         cost = from_final(infos, "cost", ended)
         success = from_final(infos, "is_success", ended)
         faults = from_final(infos, "sim_fault", ended)
+        start = from_final(infos, "start", ended, "layout", object)
         buf.store(obs, act.numpy(), logp.numpy(), rew * scale_rew, cost, v.numpy(), vc.numpy())
         last = t == buf.steps - 1
         cut = ended.copy() if not last else np.ones(N, dtype=bool)
@@ -106,6 +110,7 @@ def collect_epoch(cfg, envs, ac, buf, epoch: int, totals: dict, norm=None, seeds
             done_cost.append(ep_cost[i])
             done_len.append(ep_len[i])
             done_success.append(success[i])
+            done_start.append(str(start[i]))
             ep_ret[i], ep_cost[i], ep_len[i] = 0.0, 0.0, 0
         if norm is not None:
             norm.update(next_raw)
@@ -116,6 +121,7 @@ def collect_epoch(cfg, envs, ac, buf, epoch: int, totals: dict, norm=None, seeds
         "cost": [float(c) for c in done_cost],
         "len": [int(n) for n in done_len],
         "success": [float(s) for s in done_success],
+        "start": done_start,
     }
 
 

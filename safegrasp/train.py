@@ -71,6 +71,14 @@ def _segment_worker(cfg: TrainConfig, index: int) -> SegmentWorker:
     return SegmentWorker(make_env(cfg, training=True), index)
 
 
+def constrained_costs(cfg: TrainConfig, episodes: dict) -> list[float]:
+    """The episode costs the multiplier constrains (``TrainConfig.constrain``)."""
+    if cfg.constrain == "all":
+        return episodes["cost"]
+    pairs = zip(episodes["cost"], episodes["start"], strict=True)
+    return [cost for cost, kind in pairs if kind == cfg.constrain]
+
+
 def check_same_run(cfg: TrainConfig, saved: dict, path: Path, finished: bool = False) -> None:
     """Raise unless ``saved`` (a run's stored config) is ``cfg`` up to what a resume may
     change (output options, sync for async or back, and the epochs unless the run is
@@ -160,6 +168,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
             collect = collect_in_workers if cfg.vector == "workers" else collect_epoch
             episodes = collect(cfg, envs, learner.ac, buf, epoch, totals, norm)
             t_roll = time.perf_counter() - t0
+            costs = constrained_costs(cfg, episodes)
             info = learner.update(
                 buf.finish(
                     cfg.ppo.gamma,
@@ -168,13 +177,14 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
                     cfg.ppo.cost_lam,
                     learner.adv_groups(buf.obs),
                 ),
-                episodes["cost"],
+                costs,
                 policy=epoch >= cfg.critic_warmup,
                 demos=demo_batch(cfg, demos, norm, epoch) if demos is not None else None,
             )
             metrics = {
                 **episode_stats(episodes),
                 **info,
+                "ConstrainedEpCost": float(np.mean(costs)) if costs else float("nan"),
                 "TotalEnvInteracts": totals["steps"],
                 "CumulativeCost": totals["cost"],
                 "CostRate": totals["cost"] / totals["steps"],

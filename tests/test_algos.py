@@ -265,6 +265,25 @@ def test_experts_route_each_observation_to_its_own_networks():
         ActorCritic(3, 2, (8,), -0.5, experts=2, expert_column=7)
 
 
+def test_a_table_routes_several_values_to_one_expert():
+    from safegrasp.algos.networks import expert_index
+
+    torch.manual_seed(0)
+    obs = torch.tensor([[0.1, 0.2, 0.0], [0.3, -0.2, 1.0], [0.1, 0.2, 2.0], [0.5, 0.5, 7.0]])
+    np.testing.assert_array_equal(expert_index(obs, 2, 2, (0, 0, 1)), [0, 0, 1, 1])
+    ac = ActorCritic(3, 2, (8,), -0.5, experts=2, expert_column=2, expert_table=(0, 0, 1))
+    assert len(ac.pi.mu.members) == 2 and ac.pi.log_std.shape == (2, 2)
+    mean = ac.pi.distribution(obs).mean
+    with torch.no_grad():
+        for k, rows in ((0, [0, 1]), (1, [2, 3])):  # values 0 and 1: expert 0; 2 (and up): 1
+            assert torch.allclose(ac.pi.mu.members[k](obs[rows]), mean[rows])
+            assert torch.allclose(ac.v.members[k](obs[rows]), ac.v(obs)[rows])
+    learner = PPOLagrangian(3, 2, "cppo", PPOConfig(hidden_sizes=(8,)), 2, 2, (0, 0, 1))
+    np.testing.assert_array_equal(learner.adv_groups(obs.numpy()), [0, 0, 1, 1])
+    with pytest.raises(ValueError, match=r"expert_table=\[0, 2\] must name each of 2"):
+        ActorCritic(3, 2, (8,), -0.5, experts=2, expert_column=2, expert_table=(0, 2))
+
+
 def test_normaliser_passes_the_selector_entry_through():
     from safegrasp.algos import RunningNormalizer
 

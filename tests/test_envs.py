@@ -516,3 +516,44 @@ def test_the_final_alignment_centres_the_open_hand_and_leaves_a_far_one_alone():
     np.testing.assert_array_equal(obs[0], obs[1])
     with pytest.raises(ValueError, match="align_grasp=0.5"):
         make(align_grasp=0.5)
+
+
+def test_the_grasp_phase_holds_out_to_grasp_exit_once_entered():
+    def rise(grasp_exit):
+        """(distance, phase) per step of a hand led into the grasp phase, then raised."""
+        env = make(start_near=1.0, grasp_exit=grasp_exit)
+        env.reset(seed=3)
+        u, seen, info = env.unwrapped, [], {"phase": "approach"}
+        for _ in range(20):  # straight at the grasp point until the phase is grasp
+            a = np.clip((u._grasp_target() - u.panda.ee_position()) / 0.03, -1, 1)
+            info = env.step(np.array([*a, -1.0], dtype=np.float32))[4]
+            if info["phase"] == "grasp":
+                break
+        assert info["phase"] == "grasp"
+        for _ in range(8):  # up, 1.2 cm a step, the fingers open
+            info = env.step(np.array([0.0, 0.0, 0.4, -1.0], dtype=np.float32))[4]
+            d = float(np.linalg.norm(u.panda.ee_position() - u._grasp_target()))
+            seen.append((d, info["phase"]))
+        env.close()
+        return seen
+
+    one = rise(0.0)  # one boundary: approach again as soon as it is 3 cm off
+    assert all((phase == "grasp") == (d <= 0.03) for d, phase in one), one
+    held = rise(0.05)
+    assert all((phase == "grasp") == (d <= 0.05) for d, phase in held), held
+    assert any(0.03 < d <= 0.05 for d, _ in held) and max(d for d, _ in held) > 0.05, held
+    with pytest.raises(ValueError, match=r"grasp_exit=0.02 must be 0 \(off\) or in \[0.03"):
+        make(grasp_exit=0.02)
+
+
+def test_the_info_names_the_episodes_kind_of_start():
+    env = make(start_near=0.4, start_holding=0.3, obs_mode="full")
+    kinds = set()
+    for seed in range(12):
+        _, info = env.reset(seed=seed)
+        kinds.add(info["start"])
+        for _ in range(3):
+            assert env.step(env.action_space.sample())[4]["start"] == info["start"]
+    env.close()
+    assert kinds == {"layout", "near", "holding"}
+    assert make().reset(seed=0)[1]["start"] == "layout"  # evaluation: the paper's start

@@ -241,6 +241,21 @@ def test_a_hierarchical_run_saves_loads_and_resumes_like_a_flat_one(tmp_path):
     assert len(run_episodes(policy, cfg, "cube", episodes=1, seed=0)) == 1
 
 
+def test_grouped_phases_share_a_network_and_the_saved_config_rebuilds_it(tmp_path):
+    from safegrasp.evaluate import load_policy, run_episodes
+
+    cfg = replace(_lift_config(tmp_path / "g", 1), phase_groups=(0, 0, 1))
+    assert cfg.experts == (2, cfg.experts[1], (0, 0, 1))
+    train(cfg, progress=False)
+    policy, saved = load_policy(tmp_path / "g")
+    assert saved.phase_groups == (0, 0, 1) and policy.actor.log_std.shape == (2, 4)
+    assert len(run_episodes(policy, saved, "cube", episodes=1, seed=0)) == 1
+    with pytest.raises(ValueError, match=r"phase_groups=\[0, 1\] must give each of the phases"):
+        replace(cfg, phase_groups=(0, 1))
+    with pytest.raises(ValueError, match="needs policy='hierarchical'"):
+        replace(cfg, policy="flat")
+
+
 def test_raw_column_moves_a_scaled_entry_into_the_first_layer():
     import torch
 
@@ -467,6 +482,8 @@ def test_the_shipped_curriculum_configs_load():
     assert dapg == replace(place_bc, demo_weight=1.0)
     over = TrainConfig.from_file(configs / "lift_over.toml")  # session 17's remedies
     assert over == replace(hold, start_near=0.3, start_over=0.2)
+    guard = TrainConfig.from_file(configs / "lift_guard.toml")
+    assert guard == replace(hold, guard_descent=0.02, policy="hierarchical")
     align = TrainConfig.from_file(configs / "lift_align.toml")
     assert align == replace(hold, align_grasp=0.03)
     grasp = TrainConfig.from_file(configs / "lift_grasp.toml")
@@ -519,3 +536,38 @@ def test_a_resume_removes_the_temporaries_a_killed_writer_left(tmp_path):
     train(toy_config("ppo", tmp_path / "run", epochs=2), resume=True, progress=False)
     assert not stale.exists()
     assert len(read_csv(tmp_path / "run" / "progress.csv")) == 2
+
+
+def test_the_layout_constraint_takes_only_the_layout_starts_costs():
+    import torch
+
+    from safegrasp.algos import PPOLagrangian
+    from safegrasp.algos.buffer import RolloutBuffer
+    from safegrasp.rollout import collect_epoch
+    from safegrasp.train import _make_vector, constrained_costs
+
+    def epoch(cfg):
+        envs = _make_vector(cfg)
+        torch.manual_seed(0)
+        obs_dim = int(np.prod(envs.single_observation_space.shape))
+        act_dim = int(np.prod(envs.single_action_space.shape))
+        learner = PPOLagrangian(obs_dim, act_dim, "cppo", cfg.ppo)
+        buf = RolloutBuffer(cfg.steps_per_epoch // cfg.num_envs, cfg.num_envs, obs_dim, act_dim)
+        totals = {"steps": 0, "cost": 0.0, "faults": 0}
+        episodes = collect_epoch(cfg, envs, learner.ac, buf, 0, totals)
+        envs.close()
+        return episodes
+
+    lift = TrainConfig(
+        obs_mode="full", max_ep_len=10, steps_per_epoch=120, vector="sync", start_near=0.5
+    )
+    episodes = epoch(replace(lift, constrain="layout"))
+    assert set(episodes["start"]) == {"layout", "near"}, episodes["start"]
+    pairs = zip(episodes["cost"], episodes["start"], strict=True)
+    layout = [cost for cost, kind in pairs if kind == "layout"]
+    assert constrained_costs(replace(lift, constrain="layout"), episodes) == layout
+    assert constrained_costs(lift, episodes) == episodes["cost"]  # "all", the reference's
+    toy = epoch(toy_config("cppo", "unused", epochs=1))  # an env that names no start
+    assert set(toy["start"]) == {"layout"}
+    with pytest.raises(ValueError, match="constrain='near'; allowed"):
+        TrainConfig(constrain="near")

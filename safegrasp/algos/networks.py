@@ -58,23 +58,34 @@ class GaussianActor(nn.Module):
         return self.distribution(obs).log_prob(act).sum(-1)
 
 
-def expert_index(obs: torch.Tensor, column: int, count: int) -> torch.Tensor:
-    """The expert of each observation: entry ``column`` rounded, clipped to ``[0, count)``."""
-    return obs[..., column].round().clamp(0, count - 1).long()
+Table = Sequence[int]
+"""Which expert each value of the selecting entry goes to (value ``k``: expert
+``table[k]``); empty: value ``k`` is expert ``k``, one expert per value."""
+
+
+def expert_index(obs: torch.Tensor, column: int, count: int, table: Table = ()) -> torch.Tensor:
+    """The expert of each observation: entry ``column`` rounded, clipped to ``[0, count)``,
+    or with ``table`` clipped to its values and looked up in it."""
+    if not table:
+        return obs[..., column].round().clamp(0, count - 1).long()
+    value = obs[..., column].round().clamp(0, len(table) - 1).long()
+    return torch.as_tensor(tuple(table), dtype=torch.long)[value]
 
 
 class Experts(nn.Module):
     """``count`` networks of the same shape; each observation is passed to the one its
-    entry ``column`` names (a hard mixture: an expert learns only from its own inputs)."""
+    entry ``column`` names, through ``table`` if given (a hard mixture: an expert learns
+    only from its own inputs)."""
 
-    def __init__(self, members: list[nn.Module], column: int) -> None:
+    def __init__(self, members: list[nn.Module], column: int, table: Table = ()) -> None:
         super().__init__()
         self.members = nn.ModuleList(members)
         self.column = column
+        self.table = tuple(table)
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
         flat = obs.reshape(-1, obs.shape[-1])
-        idx = expert_index(flat, self.column, len(self.members))
+        idx = expert_index(flat, self.column, len(self.members), self.table)
         if flat.shape[0] and bool((idx == idx[0]).all()):  # one expert (a rollout step): direct
             return self.members[int(idx[0])](obs)
         out = None
@@ -99,13 +110,14 @@ class ExpertGaussianActor(GaussianActor):
         log_std_init: LogStd,
         count: int,
         column: int,
+        table: Table = (),
     ):
         nn.Module.__init__(self)
-        self.mu = Experts([mlp([obs_dim, *hidden, act_dim]) for _ in range(count)], column)
+        self.mu = Experts([mlp([obs_dim, *hidden, act_dim]) for _ in range(count)], column, table)
         self.log_std = nn.Parameter(initial_log_std(act_dim, log_std_init, count))
 
     def distribution(self, obs: torch.Tensor) -> Normal:
-        idx = expert_index(obs, self.mu.column, self.log_std.shape[0])
+        idx = expert_index(obs, self.mu.column, self.log_std.shape[0], self.mu.table)
         return Normal(self.mu(obs), self.log_std[idx].exp(), validate_args=False)
 
 
@@ -116,16 +128,21 @@ def make_actor(
     log_std_init: LogStd,
     experts: int = 1,
     expert_column: int = -1,
+    expert_table: Table = (),
 ) -> nn.Module:
     """A :class:`GaussianActor`, or with ``experts > 1`` an :class:`ExpertGaussianActor`
-    choosing its expert by observation entry ``expert_column``."""
+    choosing its expert by observation entry ``expert_column`` (through ``expert_table``)."""
     if experts < 1:
         raise ValueError(f"experts={experts!r} must be an integer >= 1")
     if experts == 1:
         return GaussianActor(obs_dim, act_dim, hidden, log_std_init)
     if not -obs_dim <= expert_column < obs_dim:
         raise ValueError(f"expert_column={expert_column!r} is outside the {obs_dim} entries")
-    return ExpertGaussianActor(obs_dim, act_dim, hidden, log_std_init, experts, expert_column)
+    if expert_table and sorted(set(expert_table)) != list(range(experts)):
+        raise ValueError(f"expert_table={list(expert_table)!r} must name each of {experts} experts")
+    return ExpertGaussianActor(
+        obs_dim, act_dim, hidden, log_std_init, experts, expert_column, expert_table
+    )
 
 
 class ActorCritic(nn.Module):
@@ -133,7 +150,8 @@ class ActorCritic(nn.Module):
 
     With ``experts > 1`` each of the three is a set of ``experts`` networks and
     every observation is handled by the one named by its entry
-    ``expert_column`` (the hierarchical policy: one network per phase).
+    ``expert_column``, through ``expert_table`` if given (the hierarchical policy: one
+    network per phase, or per group of phases).
     """
 
     def __init__(
@@ -144,14 +162,18 @@ class ActorCritic(nn.Module):
         log_std_init: LogStd,
         experts: int = 1,
         expert_column: int = -1,
+        expert_table: Table = (),
     ):
         super().__init__()
-        self.pi = make_actor(obs_dim, act_dim, hidden, log_std_init, experts, expert_column)
+        self.pi = make_actor(
+            obs_dim, act_dim, hidden, log_std_init, experts, expert_column, expert_table
+        )
 
         def critic() -> nn.Module:
             if experts == 1:
                 return mlp([obs_dim, *hidden, 1])
-            return Experts([mlp([obs_dim, *hidden, 1]) for _ in range(experts)], expert_column)
+            members = [mlp([obs_dim, *hidden, 1]) for _ in range(experts)]
+            return Experts(members, expert_column, expert_table)
 
         self.v = critic()
         self.vc = critic()

@@ -15,6 +15,7 @@ as in safety-starter-agents:
 from __future__ import annotations
 
 from collections import deque
+from collections.abc import Sequence
 
 import numpy as np
 import torch
@@ -94,9 +95,11 @@ class PPOLagrangian:
         config: PPOConfig | None = None,
         experts: int = 1,
         expert_column: int = -1,
+        expert_table: Sequence[int] = (),
     ) -> None:
         """``experts > 1``: one set of networks per value of observation entry
-        ``expert_column`` (see :class:`ActorCritic`)."""
+        ``expert_column``, or per group of values with ``expert_table`` (see
+        :class:`ActorCritic`)."""
         self.cfg = config or PPOConfig()
         self.algo = algo
         self.multiplier = make_multiplier(algo, self.cfg)
@@ -107,6 +110,7 @@ class PPOLagrangian:
             self.cfg.initial_log_std,
             experts,
             expert_column,
+            expert_table,
         )
         self.pi_opt = torch.optim.Adam(self.ac.pi.parameters(), lr=self.cfg.pi_lr)
         critics = list(self.ac.v.parameters()) + list(self.ac.vc.parameters())
@@ -132,7 +136,8 @@ class PPOLagrangian:
         pi = self.ac.pi
         if self.cfg.adv_scope != "expert" or not hasattr(pi.mu, "members"):
             return None
-        return expert_index(torch.as_tensor(obs), pi.mu.column, len(pi.mu.members)).numpy()
+        count = len(pi.mu.members)
+        return expert_index(torch.as_tensor(obs), pi.mu.column, count, pi.mu.table).numpy()
 
     @property
     def penalty(self) -> float:

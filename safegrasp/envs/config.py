@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, fields
 
+from safegrasp.envs.phases import NEAR_GRASP
 from safegrasp.grasp import PROCESSES
 from safegrasp.grasp.gripping import GripConfig
 from safegrasp.grasp.validation import ValidationConfig
@@ -249,6 +250,12 @@ class EnvConfig:
     horizontally (position targeting's final alignment,
     :func:`safegrasp.grasp.targeting.align_to_grasp`; the policy still sets the height
     and the gripper). 0: off."""
+    grasp_exit: float = 0.0
+    """If > 0: once in the grasp phase, the phase stays "grasp" until the end effector is
+    this far (m) from the grasp point, not only :data:`~safegrasp.envs.phases.NEAR_GRASP`
+    (3 cm) as when entering it: a hysteresis, so that the approach's and the grasp's
+    networks cannot take turns at one boundary (README, "Fresh seeds and how they
+    fail"; 0.05 measured worse, session 18). 0: off, one boundary."""
     retry_stall: int = 0
     """If > 0: an approach that has stalled for this many steps before any grip (the
     open hand below the pre-grasp height, nothing held, no closer by 5 mm;
@@ -317,6 +324,10 @@ class EnvConfig:
             )
         if not (0.0 <= self.align_grasp <= 0.1):
             raise ValueError(f"align_grasp={self.align_grasp!r} must be in [0, 0.1] m")
+        if not (self.grasp_exit == 0.0 or NEAR_GRASP <= self.grasp_exit <= 0.1):
+            raise ValueError(
+                f"grasp_exit={self.grasp_exit!r} must be 0 (off) or in [{NEAR_GRASP}, 0.1] m"
+            )
         if not (0.0 <= self.guard_descent <= 0.1):
             raise ValueError(f"guard_descent={self.guard_descent!r} must be in [0, 0.1] m")
         for name in ("start_shelf", "start_route", "start_air"):

@@ -22,7 +22,7 @@ import numpy as np
 
 from safegrasp.envs import observation as obs_lib
 from safegrasp.envs.config import EnvConfig
-from safegrasp.envs.phases import Coordinator, in_release_zone
+from safegrasp.envs.phases import NEAR_GRASP, Coordinator, in_release_zone
 from safegrasp.envs.rewards import (
     ContactMemory,
     StepSignals,
@@ -30,14 +30,7 @@ from safegrasp.envs.rewards import (
     phase_reward_terms,
     reward_terms,
 )
-from safegrasp.envs.starts import (
-    HELD_STARTS,
-    air_spot,
-    ee_start,
-    object_spot,
-    pick_up,
-    start_kind,
-)
+from safegrasp.envs.starts import HELD_STARTS, air_spot, ee_start, object_spot, pick_up, start_kind
 from safegrasp.grasp import (
     AdaptiveGripper,
     GripValidator,
@@ -54,8 +47,6 @@ from safegrasp.sim.objects import build_object
 from safegrasp.sim.panda import Panda
 from safegrasp.sim.scene import build_cabinet, build_obstacle, build_table
 
-NEAR_GRASP = 0.03
-"""Within this distance (m) of the grasp point the phase is "grasp"."""
 FAULT_POSITION = 3.0
 """A body farther than this from the origin (m) means the simulation blew up."""
 REST_SPEED = 0.05
@@ -133,7 +124,7 @@ class SafeGraspEnv(gym.Env):
             lay.obstacle_range
         )
         self.obstacle_center = np.array([obs_xy[0], obs_xy[1], lay.obstacle_size[2] / 2])
-        kind = start_kind(self.config, rng)
+        kind = self.start = start_kind(self.config, rng)
         obj_xy, base, lift = object_spot(kind, self.config, rng, obj_xy)
         self._build_props(obj_xy, obj_yaw, obs_xy, base)
         self.geom = self._geometry()
@@ -354,7 +345,9 @@ class SafeGraspEnv(gym.Env):
 
     # ------------------------------------------------------------ observation
     def _update_phase(self, ee: np.ndarray, success: bool) -> None:
-        near = np.linalg.norm(ee - self._grasp_target()) <= NEAR_GRASP
+        grasp = self.coordinator.name == "grasp"
+        radius = max(NEAR_GRASP, self.config.grasp_exit) if grasp else NEAR_GRASP
+        near = np.linalg.norm(ee - self._grasp_target()) <= radius
         over = in_release_zone(self.config, self.geom.center[:2], max(self.geom.extents[:2]))
         self.coordinator.update(bool(near), self.grasped, over, success)
 
@@ -387,6 +380,7 @@ class SafeGraspEnv(gym.Env):
             "reward_terms": terms,
             "cost_total": self.cost_total,
             "sim_fault": False,
+            "start": self.start,  # the kind of start (safegrasp.envs.starts.start_kind)
         }
 
     # -------------------------------------------------------------- rendering

@@ -27,6 +27,9 @@ TASK_PHASES: dict[str, tuple[str, ...]] = {
 """The phases each task can be in (a hierarchical policy has one network per phase)."""
 
 
+NEAR_GRASP = 0.03
+"""Within this distance (m) of the grasp point the phase is "grasp" (once there, within
+``EnvConfig.grasp_exit`` if that is larger)."""
 OVER_GOAL = 0.03
 """Within this horizontal distance (m) of the place goal the phase is "release"
 (``EnvConfig.release_zone`` ``goal``)."""

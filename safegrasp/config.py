@@ -293,9 +293,9 @@ class TrainConfig:
         from safegrasp.envs.observation import index
         from safegrasp.envs.phases import TASK_PHASES
 
-        count = max(self.phase_groups) + 1 if self.phase_groups else None
-        phases = len(TASK_PHASES[task_of(self.env)])
-        return count or phases, index("full")["phase"], tuple(self.phase_groups)
+        groups = tuple(self.phase_groups)
+        count = max(groups) + 1 if groups else len(TASK_PHASES[task_of(self.env)])
+        return count, index("full")["phase"], groups
 
     def normalizer(self, obs_dim: int) -> RunningNormalizer | None:
         """The run's observation normaliser (the expert-selecting entry passes through)."""

@@ -79,6 +79,9 @@ class TrainConfig:
     guard_descent: float = 0.0
     """The env's guarded descent (``EnvConfig.guard_descent``, m; in training and
     evaluation alike, as it is part of the env): 0, the paper's, is off."""
+    guard_slide: float = 0.0
+    """The guard's slide toward the grasp point (``EnvConfig.guard_slide``, m; in
+    training and evaluation alike): 0 is off."""
     align_grasp: float = 0.0
     """The env's final alignment onto the grasp point (``EnvConfig.align_grasp``, m; in
     training and evaluation alike): 0 is off."""
@@ -260,6 +263,7 @@ class TrainConfig:
             "obs_mode": self.obs_mode,
             "grasp_mechanics": tuple(self.grasp_mechanics),
             "guard_descent": self.guard_descent,
+            "guard_slide": self.guard_slide,
             "align_grasp": self.align_grasp,
             "retry_stall": self.retry_stall,
             "validation": ValidationConfig(hold_drift=self.hold_drift),

@@ -405,6 +405,24 @@ def test_the_guarded_descent_keeps_the_open_fingers_off_and_beside_the_object():
         make(guard_descent=0.5)
 
 
+def test_the_guards_slide_turns_a_push_down_beside_the_grasp_point_into_the_grasp():
+    def after_pushing_down(slide):
+        env = make(guard_descent=0.02, guard_slide=slide, start_near=1.0)
+        env.reset(seed=0)
+        u = env.unwrapped
+        aim = u._grasp_target() + [0.03, 0.0, 0.04]  # 3 cm beside, 4 cm above it
+        for _ in range(20):
+            env.step(np.array([*np.clip((aim - u.panda.ee_position()) / 0.03, -1, 1), -1.0]))
+        for _ in range(20):  # then straight down, nothing sideways: the stalled approach
+            env.step(np.array([0.0, 0.0, -1.0, -1.0]))
+        return np.linalg.norm(u.panda.ee_position() - u._grasp_target())
+
+    assert after_pushing_down(0.0) > 0.025  # resting on the guard's floor, 3 cm off
+    assert after_pushing_down(0.05) < 0.01  # slid over the grasp point and down to it
+    with pytest.raises(ValueError, match="guard_slide=0.05 .* guard_descent=0.0"):
+        make(guard_slide=0.05)
+
+
 def test_the_goal_after_grip_hides_the_goal_until_the_grip_is_validated():
     from safegrasp.envs.observation import index
 

@@ -61,6 +61,15 @@ def test_the_guarded_descent_lets_the_fingers_down_only_around_the_object(world)
     np.testing.assert_allclose(guard_descent(aligned, g, p, 0.02), aligned)  # let down
     high = p + [0.1, 0.0, 0.1]
     np.testing.assert_allclose(guard_descent(high, g, p, 0.02), high)  # above: untouched
+    low = beside - [0.0, 0.0, 0.01]  # pushing down 3 cm beside it, below the floor
+    blocked = floor - low[2]
+    slid = guard_descent(low, g, p, 0.02, slide=0.05)
+    assert slid[2] == pytest.approx(floor)
+    np.testing.assert_allclose(slid[:2], beside[:2] - [min(blocked, 0.03), 0.0])  # toward p
+    deep = beside - [0.0, 0.0, 0.2]  # a long push: onto the point, never past it
+    np.testing.assert_allclose(guard_descent(deep, g, p, 0.02, slide=0.05)[:2], p[:2])
+    far = p + [0.08, 0.0, -0.01]  # outside the slide's radius: only held up
+    np.testing.assert_allclose(guard_descent(far, g, p, 0.02, slide=0.05)[:2], far[:2])
 
 
 def test_the_final_alignment_moves_a_near_hand_onto_the_grasp_point_horizontally():

@@ -412,8 +412,9 @@ def test_the_start_curriculum_is_for_training_only():
         TrainConfig(start_near=-0.1)
     with pytest.raises(ValueError, match="start_shelf=0.5 needs the place task"):
         TrainConfig(start_shelf=0.5)
-    guarded = TrainConfig(guard_descent=0.02)  # part of the env: evaluation has it too
+    guarded = TrainConfig(guard_descent=0.02, guard_slide=0.05)  # part of the env: eval too
     assert make_env(guarded).unwrapped.config.guard_descent == 0.02
+    assert make_env(guarded).unwrapped.config.guard_slide == 0.05
     with pytest.raises(ValueError, match="guard_descent=-1"):
         TrainConfig(guard_descent=-1)
     aided = make_env(TrainConfig(align_grasp=0.03, auto_close=True)).unwrapped.config
@@ -484,6 +485,9 @@ def test_the_shipped_curriculum_configs_load():
     assert over == replace(hold, start_near=0.3, start_over=0.2)
     guard = TrainConfig.from_file(configs / "lift_guard.toml")
     assert guard == replace(hold, guard_descent=0.02, policy="hierarchical")
+    slide = TrainConfig.from_file(configs / "lift_slide.toml")  # session 19's
+    reward = replace(guard.reward, task_precision=1.0)
+    assert slide == replace(guard, guard_slide=0.05, auto_close=True, reward=reward)
     align = TrainConfig.from_file(configs / "lift_align.toml")
     assert align == replace(hold, align_grasp=0.03)
     grasp = TrainConfig.from_file(configs / "lift_grasp.toml")

@@ -244,6 +244,12 @@ class EnvConfig:
     is within this horizontal distance (m) of the grasp point, so the fingers come
     down around the object, not onto or beside it
     (:func:`safegrasp.grasp.targeting.guard_descent`). 0: off, the paper's."""
+    guard_slide: float = 0.0
+    """If > 0 (needs ``guard_descent``): a target below the guard's floor within this
+    horizontal distance (m) of the grasp point also moves toward it horizontally, as
+    far as it lies below the floor, so a hand pushing down beside the grasp point
+    slides over it and centres itself going down
+    (:func:`safegrasp.grasp.targeting.guard_descent`). 0: off."""
     align_grasp: float = 0.0
     """If > 0: while nothing is held and the fingers are not closing, an end effector
     within this horizontal distance (m) of the grasp point is moved onto it
@@ -330,6 +336,11 @@ class EnvConfig:
             )
         if not (0.0 <= self.guard_descent <= 0.1):
             raise ValueError(f"guard_descent={self.guard_descent!r} must be in [0, 0.1] m")
+        if not (0.0 <= self.guard_slide <= 0.1) or (self.guard_slide and not self.guard_descent):
+            raise ValueError(
+                f"guard_slide={self.guard_slide!r} must be in [0, 0.1] m, and > 0 only with "
+                f"guard_descent > 0 (got guard_descent={self.guard_descent!r})"
+            )
         for name in ("start_shelf", "start_route", "start_air"):
             if getattr(self, name) and self.task != "place":
                 raise ValueError(

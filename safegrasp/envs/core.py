@@ -181,7 +181,9 @@ class SafeGraspEnv(gym.Env):
         ee = self.panda.ee_position()
         target = ee + a[:3] * cfg.action_scale
         if cfg.guard_descent and not held and not self.gripper.closing:
-            target = guard_descent(target, self.geom, self._grasp_target(), cfg.guard_descent)
+            target = guard_descent(
+                target, self.geom, self._grasp_target(), cfg.guard_descent, cfg.guard_slide
+            )
         if cfg.align_grasp and not held and not self.gripper.closing:
             target = align_to_grasp(target, ee, self._grasp_target(), cfg.align_grasp)
         target = np.clip(target, self._ws_low, self._ws_high)

@@ -52,7 +52,11 @@ def align_to_grasp(
 
 
 def guard_descent(
-    target: np.ndarray, geom: ObjectGeometry, grasp: np.ndarray, tolerance: float
+    target: np.ndarray,
+    geom: ObjectGeometry,
+    grasp: np.ndarray,
+    tolerance: float,
+    slide: float = 0.0,
 ) -> np.ndarray:
     """The end-effector ``target`` (m) kept above the object's top, fingertips clear,
     unless it is within ``tolerance`` (m, horizontally) of the ``grasp`` point.
@@ -60,9 +64,21 @@ def guard_descent(
     The open fingers then come down around the object and never onto it or beside
     it, where the learned policies otherwise landed and shoved it away (an option
     of the env, ``EnvConfig.guard_descent``; the paper has no such guard).
+
+    ``slide`` (m, 0: off): a target below the floor within this horizontal distance
+    of the grasp point also moves toward it horizontally, as far as it lies below
+    the floor (never past the point); a hand pushing down beside the grasp point
+    slides over it and centres itself on the way down. That was the guard's one
+    remaining failure: a hand resting on its floor 2-3 cm off the grasp point,
+    pushing down (README, session 18; ``EnvConfig.guard_slide``).
     """
     target = np.array(target, dtype=float)
     floor = geom.center[2] + geom.extents[2] / 2 + TIP_CLEARANCE
-    if np.hypot(*(target[:2] - np.asarray(grasp)[:2])) > tolerance and target[2] < floor:
-        target[2] = floor
+    off = np.asarray(grasp)[:2] - target[:2]
+    distance = float(np.hypot(*off))
+    if target[2] < floor:
+        if 0.0 < distance <= slide:
+            target[:2] += off * min(floor - target[2], distance) / distance
+        if distance > tolerance:
+            target[2] = floor
     return target

@@ -412,9 +412,8 @@ def test_the_start_curriculum_is_for_training_only():
         TrainConfig(start_near=-0.1)
     with pytest.raises(ValueError, match="start_shelf=0.5 needs the place task"):
         TrainConfig(start_shelf=0.5)
-    guarded = TrainConfig(guard_descent=0.02, guard_slide=0.05)  # part of the env: eval too
-    assert make_env(guarded).unwrapped.config.guard_descent == 0.02
-    assert make_env(guarded).unwrapped.config.guard_slide == 0.05
+    guarded = make_env(TrainConfig(guard_descent=0.02, guard_slide=0.05)).unwrapped.config
+    assert (guarded.guard_descent, guarded.guard_slide) == (0.02, 0.05)  # evaluation has it too
     with pytest.raises(ValueError, match="guard_descent=-1"):
         TrainConfig(guard_descent=-1)
     aided = make_env(TrainConfig(align_grasp=0.03, auto_close=True)).unwrapped.config

@@ -375,6 +375,34 @@ def test_an_update_without_the_policy_trains_only_the_critics():
     assert not unchanged(pi, learner.ac.pi.parameters())
 
 
+def test_the_multi_tensor_adam_updates_to_the_bit_as_the_per_tensor_one():
+    """The learner's optimisers take Adam's foreach step for speed; runs trained before
+    (the per-tensor step, torch's CPU default) must still reproduce to the digit."""
+    from safegrasp.algos import PPOLagrangian
+
+    n = 64
+    gen = torch.Generator().manual_seed(3)
+    obs = torch.randn(n, 5, generator=gen)
+    obs[:, -1] = torch.randint(0, 3, (n,), generator=gen).float()  # the phase column
+    batch = {k: torch.randn(n, generator=gen) for k in ("adv", "cadv", "ret", "cret")}
+    batch.update(obs=obs, act=torch.randn(n, 2, generator=gen))
+    params = []
+    for foreach in (True, False):
+        torch.manual_seed(0)
+        learner = PPOLagrangian(5, 2, "cppo", PPOConfig(hidden_sizes=(16,)), experts=3)
+        assert learner.pi_opt.defaults["foreach"] and learner.vf_opt.defaults["foreach"]
+        if not foreach:
+            learner.pi_opt = torch.optim.Adam(learner.ac.pi.parameters(), lr=learner.cfg.pi_lr)
+            critics = [*learner.ac.v.parameters(), *learner.ac.vc.parameters()]
+            learner.vf_opt = torch.optim.Adam(critics, lr=learner.cfg.vf_lr)
+        with torch.no_grad():
+            batch["logp"] = learner.ac.pi.log_prob(obs, batch["act"]) - 0.01
+        for _ in range(3):
+            learner.update(batch, [30.0])
+        params.append(torch.cat([p.detach().flatten() for p in learner.ac.parameters()]))
+    assert torch.equal(params[0], params[1])
+
+
 def test_the_demonstrations_weight_pulls_every_update_towards_them():
     from safegrasp.algos import PPOLagrangian
 

@@ -487,6 +487,8 @@ def test_the_shipped_curriculum_configs_load():
     slide = TrainConfig.from_file(configs / "lift_slide.toml")  # session 19's
     reward = replace(guard.reward, task_precision=1.0)
     assert slide == replace(guard, guard_slide=0.05, auto_close=True, reward=reward)
+    lim1 = TrainConfig.from_file(configs / "lift_slide_lim1.toml")  # session 20's
+    assert lim1 == replace(slide, ppo=replace(slide.ppo, cost_lim=1.0))
     align = TrainConfig.from_file(configs / "lift_align.toml")
     assert align == replace(hold, align_grasp=0.03)
     grasp = TrainConfig.from_file(configs / "lift_grasp.toml")

@@ -60,8 +60,14 @@ class TrainConfig:
     tensorboard: bool = True
     """Also write TensorBoard events under run_dir/tb."""
     torch_threads: int = 0
-    """Threads for torch's updates; 0: the cores the env workers leave (``async``), or all
-    of them (``sync``, ``workers``: the envs wait during the update); sweeps set it."""
+    """Threads for torch's ops in each of the update's loops; 0: the cores the env workers
+    leave (``async``), or all of them (``sync``, ``workers``: the envs wait during the
+    update), halved with ``concurrent_update``; sweeps set it."""
+    concurrent_update: bool = True
+    """Fit the two critics each in a thread of its own while the policy takes its steps:
+    the same update to the bit in 0.7-0.8 of the time (``safegrasp.algos.ppo``). Off
+    (with ``torch_threads`` 2) reproduces a ``workers`` run trained before session 21
+    to the digit; the update's threads change its rounding (README, session 21)."""
     normalize_obs: bool = False
     """Normalise observations with running statistics (kept in the checkpoint); the paper does not."""
     policy: str = "flat"

@@ -93,7 +93,7 @@ def check_same_run(cfg: TrainConfig, saved: dict, path: Path, finished: bool = F
             d["ppo"].pop("adv_scope")
         if d["vector"] != "workers":  # sync and async make the same run; workers another
             d["vector"] = "lockstep"
-    may_change = ("run_dir", "tensorboard", "torch_threads")
+    may_change = ("run_dir", "tensorboard", "torch_threads", "concurrent_update")
     for key in may_change if finished else (*may_change, "epochs"):
         mine.pop(key, None)
         theirs.pop(key, None)
@@ -122,12 +122,15 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
     torch.manual_seed(cfg.seed)
     # async: the workers step while this process runs the policy, so torch gets the cores
     # they leave; sync and workers: the envs and the update take turns, so all of them.
+    # A concurrent update's loops (the policy, each critic) run side by side and share them.
     left = (os.cpu_count() or 1) - (cfg.num_envs if cfg.vector == "async" else 0)
-    torch.set_num_threads(cfg.torch_threads or max(1, left))
+    torch.set_num_threads(cfg.torch_threads or max(1, left // 2 if cfg.concurrent_update else left))
     envs = _make_vector(cfg)
     obs_dim = int(np.prod(envs.single_observation_space.shape))
     act_dim = int(np.prod(envs.single_action_space.shape))
-    learner = PPOLagrangian(obs_dim, act_dim, cfg.algo, cfg.ppo, *cfg.experts)
+    learner = PPOLagrangian(
+        obs_dim, act_dim, cfg.algo, cfg.ppo, *cfg.experts, concurrent=cfg.concurrent_update
+    )
     norm = cfg.normalizer(obs_dim)
     totals = {"steps": 0, "cost": 0.0, "faults": 0}
     reused = []

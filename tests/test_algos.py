@@ -284,6 +284,30 @@ def test_a_table_routes_several_values_to_one_expert():
         ActorCritic(3, 2, (8,), -0.5, experts=2, expert_column=2, expert_table=(0, 2))
 
 
+@pytest.mark.parametrize("experts", [1, 3])
+def test_a_rollout_step_gives_what_the_distribution_and_routed_networks_give(monkeypatch, experts):
+    """A step whose rows one set of networks serves (a flat policy's, or one expert's)
+    runs them directly and takes the Gaussian's sample and log-likelihood without a
+    ``Normal``; the actions drawn, their log-probabilities and the values are those of
+    the distribution and of routing the rows through each network, to the bit."""
+    ac = ActorCritic(3, 2, (8,), -0.5, experts=experts, expert_column=2)
+    with torch.no_grad():
+        rows = torch.tensor([[-0.5, -0.4], [-1.0, 0.2], [0.1, -2.0]])
+        ac.pi.log_std.copy_(rows if experts > 1 else rows[1])
+    obs = torch.randn(64, 3, generator=torch.Generator().manual_seed(2))
+    obs[:, 2] = 1.0  # all in expert 1
+    mixed = torch.tensor([[0.1, 0.2, 1.0], [0.3, -0.2, 2.0]])
+    assert ac._acting(obs) is not None and ac._acting(obs[:1]) is not None
+    assert (ac._acting(mixed) is None) == (experts > 1)
+    out = {}
+    for route in ("direct", "routed"):
+        if route == "routed":
+            monkeypatch.setattr(ActorCritic, "_acting", lambda self, obs: None)
+        torch.manual_seed(4)
+        out[route] = [*ac.step(obs), *ac.step(obs[:1]), *ac.step(obs, True), *ac.values(obs)]
+    assert all(torch.equal(a, b) for a, b in zip(out["direct"], out["routed"], strict=True))
+
+
 def test_normaliser_passes_the_selector_entry_through():
     from safegrasp.algos import RunningNormalizer
 
@@ -375,32 +399,90 @@ def test_an_update_without_the_policy_trains_only_the_critics():
     assert not unchanged(pi, learner.ac.pi.parameters())
 
 
-def test_the_multi_tensor_adam_updates_to_the_bit_as_the_per_tensor_one():
-    """The learner's optimisers take Adam's foreach step for speed; runs trained before
-    (the per-tensor step, torch's CPU default) must still reproduce to the digit."""
-    from safegrasp.algos import PPOLagrangian
-
+def _three_updates(**learner_args) -> tuple[torch.Tensor, dict, PPOLagrangian, dict]:
+    """An expert learner (seed 0) after three updates on one fixed batch: its
+    parameters end to end, the last update's diagnostics, the learner and the batch."""
     n = 64
     gen = torch.Generator().manual_seed(3)
     obs = torch.randn(n, 5, generator=gen)
     obs[:, -1] = torch.randint(0, 3, (n,), generator=gen).float()  # the phase column
     batch = {k: torch.randn(n, generator=gen) for k in ("adv", "cadv", "ret", "cret")}
     batch.update(obs=obs, act=torch.randn(n, 2, generator=gen))
-    params = []
-    for foreach in (True, False):
-        torch.manual_seed(0)
-        learner = PPOLagrangian(5, 2, "cppo", PPOConfig(hidden_sizes=(16,)), experts=3)
-        assert learner.pi_opt.defaults["foreach"] and learner.vf_opt.defaults["foreach"]
-        if not foreach:
-            learner.pi_opt = torch.optim.Adam(learner.ac.pi.parameters(), lr=learner.cfg.pi_lr)
-            critics = [*learner.ac.v.parameters(), *learner.ac.vc.parameters()]
-            learner.vf_opt = torch.optim.Adam(critics, lr=learner.cfg.vf_lr)
-        with torch.no_grad():
-            batch["logp"] = learner.ac.pi.log_prob(obs, batch["act"]) - 0.01
-        for _ in range(3):
-            learner.update(batch, [30.0])
-        params.append(torch.cat([p.detach().flatten() for p in learner.ac.parameters()]))
-    assert torch.equal(params[0], params[1])
+    torch.manual_seed(0)
+    learner = PPOLagrangian(5, 2, "cppo", PPOConfig(hidden_sizes=(16,)), experts=3, **learner_args)
+    with torch.no_grad():
+        batch["logp"] = learner.ac.pi.log_prob(obs, batch["act"]) - 0.01
+    for _ in range(3):
+        info = learner.update(batch, [30.0])
+    params = torch.cat([p.detach().flatten() for p in learner.ac.parameters()])
+    return params, info, learner, batch
+
+
+def test_the_multi_tensor_adam_updates_to_the_bit_as_the_per_tensor_one(monkeypatch):
+    """The learner's optimisers take Adam's foreach step for speed; runs trained before
+    (the per-tensor step, torch's CPU default) must still reproduce to the digit."""
+    fast, _, learner, _ = _three_updates()
+    assert all(opt.defaults["foreach"] for opt in (learner.pi_opt, *learner.critic_opts))
+    per_tensor = torch.optim.Adam
+    monkeypatch.setattr(
+        torch.optim, "Adam", lambda params, **kw: per_tensor(params, **{**kw, "foreach": False})
+    )
+    slow, _, learner, _ = _three_updates()
+    assert not learner.pi_opt.defaults["foreach"]
+    assert torch.equal(fast, slow)
+
+
+def test_the_critics_fit_beside_the_policy_to_the_bit_as_after_it(monkeypatch):
+    """``concurrent`` (the default) fits each critic in a thread of its own during the
+    policy's steps; the parameters and diagnostics are those of one after the other."""
+    import threading
+
+    threads = []
+    fit = PPOLagrangian._fit_critic
+    monkeypatch.setattr(
+        PPOLagrangian,
+        "_fit_critic",
+        lambda self, k, batch: threads.append(threading.get_ident()) or fit(self, k, batch),
+    )
+    side, side_info, _, _ = _three_updates()
+    assert len(threads) == 6 and threading.get_ident() not in threads
+    threads.clear()
+    after, after_info, _, _ = _three_updates(concurrent=False)
+    assert threads == [threading.get_ident()] * 6
+    assert torch.equal(side, after) and side_info == after_info
+
+
+def test_the_critics_own_adams_step_and_save_as_one_adam_over_both():
+    """Runs trained before each critic had its own Adam fitted both on their summed
+    loss with one Adam; the parameters, and the checkpoint's optimiser state, are the same."""
+    _, _, learner, batch = _three_updates()
+    torch.manual_seed(0)
+    ac = PPOLagrangian(5, 2, "cppo", PPOConfig(hidden_sizes=(16,)), experts=3).ac
+    one = torch.optim.Adam(
+        [*ac.v.parameters(), *ac.vc.parameters()], lr=learner.cfg.vf_lr, foreach=True
+    )
+    for _ in range(3 * learner.cfg.train_v_iters):
+        one.zero_grad()
+        v, vc = ac.v(batch["obs"]).squeeze(-1), ac.vc(batch["obs"]).squeeze(-1)
+        (((v - batch["ret"]) ** 2).mean() + ((vc - batch["cret"]) ** 2).mean()).backward()
+        one.step()
+    for mine, theirs in zip(
+        [*learner.ac.v.parameters(), *learner.ac.vc.parameters()],
+        one.param_groups[0]["params"],
+        strict=True,
+    ):
+        assert torch.equal(mine, theirs)
+    saved, want = learner.state_dict()["vf_opt"], one.state_dict()
+    assert (
+        saved["param_groups"] == want["param_groups"]
+        and saved["state"].keys() == want["state"].keys()
+    )
+    for i, entry in want["state"].items():
+        assert all(torch.equal(saved["state"][i][name], value) for name, value in entry.items())
+    learner.load_state_dict(learner.state_dict())  # back into the two
+    assert learner.state_dict()["vf_opt"]["state"].keys() == want["state"].keys()
+    with pytest.raises(ValueError, match="one group of"):
+        learner.load_state_dict({**learner.state_dict(), "vf_opt": learner.state_dict()["pi_opt"]})
 
 
 def test_the_demonstrations_weight_pulls_every_update_towards_them():

@@ -83,6 +83,21 @@ def test_resumed_run_equals_the_uninterrupted_one(tmp_path, vector):
     assert len(read_csv(tmp_path / "part" / "progress.csv")) == 6
 
 
+def test_a_concurrent_update_is_the_same_run_and_a_resume_may_switch_it(tmp_path):
+    """``concurrent_update`` changes how the update runs, not what it computes: two epochs
+    without it, resumed with it, give the run made with it throughout."""
+
+    def cfg(name, epochs, concurrent):
+        run = toy_config("cppo", tmp_path / name, epochs=epochs)
+        return replace(run, concurrent_update=concurrent)
+
+    train(cfg("on", 4, True), progress=False)
+    train(cfg("mixed", 2, False), progress=False)
+    train(cfg("mixed", 4, True), resume=True, progress=False)
+    on = (tmp_path / "on" / "progress.csv").read_text()
+    assert on == (tmp_path / "mixed" / "progress.csv").read_text()
+
+
 def test_the_workers_epoch_is_each_env_run_alone_then_merged(tmp_path):
     """``vector = "workers"``: each worker's share equals that env's epoch run here on its
     own (its seeds, its normaliser copy), and the buffer, the totals, the episodes and

@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import torch
+import torch.nn.functional as F
 from torch import nn
 from torch.distributions import Normal
 
@@ -17,6 +19,28 @@ def mlp(sizes: list[int], activation=nn.Tanh) -> nn.Sequential:
         if i < len(sizes) - 2:
             layers.append(activation())
     return nn.Sequential(*layers)
+
+
+def run_mlp(net: nn.Module, x: torch.Tensor) -> torch.Tensor:
+    """``net(x)`` for an :func:`mlp` without ``nn.Module``'s call machinery (no hooks), a
+    half of a small network's time at one row: the same ops, the same results."""
+    if not isinstance(net, nn.Sequential):
+        return net(x)
+    for layer in net._modules.values():
+        params = layer._parameters
+        if type(layer) is nn.Linear:
+            x = F.linear(x, params["weight"], params["bias"])
+        elif type(layer) is nn.Tanh:
+            x = torch.tanh(x)
+        else:
+            x = layer(x)
+    return x
+
+
+def normal_log_prob(value: torch.Tensor, mean: torch.Tensor, std: torch.Tensor) -> torch.Tensor:
+    """The log density of a Gaussian at ``value``, by :class:`torch.distributions.Normal`'s
+    formula (the same ops in the same order, so the same bits)."""
+    return -((value - mean) ** 2) / (2 * std**2) - std.log() - math.log(math.sqrt(2 * math.pi))
 
 
 LogStd = float | Sequence[float]
@@ -72,6 +96,13 @@ def expert_index(obs: torch.Tensor, column: int, count: int, table: Table = ()) 
     return torch.as_tensor(tuple(table), dtype=torch.long)[value]
 
 
+def _sole(idx: torch.Tensor) -> int | None:
+    """The one value of ``idx`` (1-D), or None if it holds none or several."""
+    if idx.numel() == 1 or (idx.numel() and bool((idx == idx[0]).all())):
+        return int(idx[0])
+    return None
+
+
 class Experts(nn.Module):
     """``count`` networks of the same shape; each observation is passed to the one its
     entry ``column`` names, through ``table`` if given (a hard mixture: an expert learns
@@ -83,11 +114,22 @@ class Experts(nn.Module):
         self.column = column
         self.table = tuple(table)
 
-    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+    def index(self, obs: torch.Tensor) -> torch.Tensor:
+        """The expert of each row of ``obs`` (..., obs_dim), flattened to one dimension."""
         flat = obs.reshape(-1, obs.shape[-1])
-        idx = expert_index(flat, self.column, len(self.members), self.table)
-        if flat.shape[0] and bool((idx == idx[0]).all()):  # one expert (a rollout step): direct
-            return self.members[int(idx[0])](obs)
+        return expert_index(flat, self.column, len(self.members), self.table)
+
+    def sole(self, obs: torch.Tensor) -> int | None:
+        """The expert of every row of ``obs`` when they all have the same one (a rollout
+        step), else None."""
+        return _sole(self.index(obs))
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        idx = self.index(obs)
+        k = _sole(idx)
+        if k is not None:  # one expert (a rollout step): directly
+            return self.members[k](obs)
+        flat = obs.reshape(-1, obs.shape[-1])
         out = None
         for k, member in enumerate(self.members):  # each expert sees only its own rows
             rows = torch.nonzero(idx == k).squeeze(-1)
@@ -206,15 +248,45 @@ class ActorCritic(nn.Module):
                     new[key] = state[theirs]
         self.load_state_dict(new)
 
+    def _acting(
+        self, obs: torch.Tensor
+    ) -> tuple[nn.Module, torch.Tensor, nn.Module, nn.Module] | None:
+        """The mean network, log std and critics that serve every row of ``obs``: a flat
+        policy's, or when the rows are all one expert's (a rollout step) that expert's,
+        found once rather than by each network; None for rows of several experts."""
+        if not isinstance(self.v, Experts):
+            return self.pi.mu, self.pi.log_std, self.v, self.vc
+        k = self.v.sole(obs)
+        if k is None:
+            return None
+        return self.pi.mu.members[k], self.pi.log_std[k], self.v.members[k], self.vc.members[k]
+
     @torch.inference_mode()
     def step(self, obs: torch.Tensor, deterministic: bool = False):
         """Action, its log-probability and both values at ``obs`` (batch, obs_dim), for the
-        rollouts (inference mode: the results take no part in a gradient)."""
-        dist = self.pi.distribution(obs)
-        act = dist.mean if deterministic else dist.sample()
-        return act, dist.log_prob(act).sum(-1), self.v(obs).squeeze(-1), self.vc(obs).squeeze(-1)
+        rollouts (inference mode: the results take no part in a gradient).
+
+        A step's cost is mostly Python, so one set of networks serving every row is run
+        by :func:`run_mlp` and the Gaussian's sample and log-likelihood are taken as
+        :class:`~torch.distributions.Normal` takes them, without building one: the same
+        results to the bit (tested) in 0.5-0.65 of the time
+        (``benchmarks/learner_speed.py``)."""
+        nets = self._acting(obs)
+        if nets is None:  # rows of several experts: each network routes them
+            dist = self.pi.distribution(obs)
+            act = dist.mean if deterministic else dist.sample()
+            logp = dist.log_prob(act).sum(-1)
+            return act, logp, self.v(obs).squeeze(-1), self.vc(obs).squeeze(-1)
+        mu, log_std, v, vc = nets
+        mean, std = run_mlp(mu, obs), log_std.exp()
+        act = mean if deterministic else torch.normal(mean, std.expand_as(mean))
+        logp = normal_log_prob(act, mean, std).sum(-1)
+        return act, logp, run_mlp(v, obs).squeeze(-1), run_mlp(vc, obs).squeeze(-1)
 
     @torch.inference_mode()
     def values(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """Reward and cost values at ``obs``."""
-        return self.v(obs).squeeze(-1), self.vc(obs).squeeze(-1)
+        nets = self._acting(obs)
+        if nets is None:
+            return self.v(obs).squeeze(-1), self.vc(obs).squeeze(-1)
+        return run_mlp(nets[2], obs).squeeze(-1), run_mlp(nets[3], obs).squeeze(-1)

@@ -10,12 +10,22 @@ as in safety-starter-agents:
    early once the mean KL from the rollout policy exceeds
    ``kl_stop_factor * target_kl``;
 3. ``train_v_iters`` full-batch steps on the reward and cost critics.
+
+The policy and the two critics share no parameter, optimiser state or random
+draw, and the two critics' summed loss gives each the gradient of its own. So by
+default each critic takes its steps in its own thread while the policy takes its
+steps (``concurrent``): the same parameters to the bit as one after the other
+(tested), in 0.7-0.8 of the time when a second core is free, as it is during the
+update (the env workers wait for it). Each critic has its own Adam, the same
+elementwise steps as one Adam over both; a checkpoint holds them as that one
+(``vf_opt``), the layout of the runs trained before.
 """
 
 from __future__ import annotations
 
 from collections import deque
 from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import torch
@@ -84,6 +94,37 @@ def make_multiplier(algo: str, cfg: PPOConfig):
     raise ValueError(f"unknown algorithm {algo!r}; choose one of {list(ALGOS)}")
 
 
+def joined_state(states: list[dict]) -> dict:
+    """One optimiser's ``state_dict`` from ``states``, the state dicts of optimisers of
+    one parameter group each (same settings): that of a single optimiser over their
+    parameters in order."""
+    joined, count = {}, 0
+    for state in states:
+        joined.update({count + int(i): s for i, s in state["state"].items()})
+        count += len(state["param_groups"][0]["params"])
+    return {
+        "state": joined,
+        "param_groups": [{**states[0]["param_groups"][0], "params": list(range(count))}],
+    }
+
+
+def split_state(state: dict, sizes: list[int]) -> list[dict]:
+    """The inverse of :func:`joined_state`: one state dict per run of ``sizes`` parameters."""
+    group = state["param_groups"][0]
+    if len(state["param_groups"]) != 1 or len(group["params"]) != sum(sizes):
+        raise ValueError(
+            f"the critics' optimiser state has {[len(g['params']) for g in state['param_groups']]} "
+            f"parameters by group; these critics have one group of {sum(sizes)}"
+        )
+    parts, start = [], 0
+    for size in sizes:
+        ids = group["params"][start : start + size]
+        held = {i: state["state"][p] for i, p in enumerate(ids) if p in state["state"]}
+        parts.append({"state": held, "param_groups": [{**group, "params": list(range(size))}]})
+        start += size
+    return parts
+
+
 class PPOLagrangian:
     """The learner: networks, optimisers and the multiplier of one algorithm."""
 
@@ -96,11 +137,15 @@ class PPOLagrangian:
         experts: int = 1,
         expert_column: int = -1,
         expert_table: Sequence[int] = (),
+        concurrent: bool = True,
     ) -> None:
         """``experts > 1``: one set of networks per value of observation entry
         ``expert_column``, or per group of values with ``expert_table`` (see
-        :class:`ActorCritic`)."""
+        :class:`ActorCritic`). ``concurrent``: fit each critic in a thread of its own
+        while the policy steps (each thread's torch ops use torch's threads, so give
+        them half the cores); False: one after the other."""
         self.cfg = config or PPOConfig()
+        self.concurrent = concurrent
         self.algo = algo
         self.multiplier = make_multiplier(algo, self.cfg)
         self.ac = ActorCritic(
@@ -116,8 +161,10 @@ class PPOLagrangian:
         # On the CPU it gives the same parameters to the bit as the per-tensor loop
         # (tested) and makes an update of the hierarchical policy about 10% faster.
         self.pi_opt = torch.optim.Adam(self.ac.pi.parameters(), lr=self.cfg.pi_lr, foreach=True)
-        critics = list(self.ac.v.parameters()) + list(self.ac.vc.parameters())
-        self.vf_opt = torch.optim.Adam(critics, lr=self.cfg.vf_lr, foreach=True)
+        self.critic_opts = [
+            torch.optim.Adam(critic.parameters(), lr=self.cfg.vf_lr, foreach=True)
+            for critic in (self.ac.v, self.ac.vc)
+        ]
         self.cost_history: deque[float] = deque(maxlen=self.cfg.cost_window)
 
     def freeze_experts(self, experts: list[int]) -> None:
@@ -180,13 +227,36 @@ class PPOLagrangian:
         ``policy`` False leaves the policy as it is (a critic warm-up): only the critics
         and the multiplier learn. ``demos`` adds its rows' :func:`demo_error`, weighted, to
         every policy step's loss (behaviour cloning alongside PPO, as DAPG does)."""
-        cfg = self.cfg
         if episode_costs:
             self.cost_history.append(float(np.mean(episode_costs)))
         if self.cost_history and episode_costs:
             self.multiplier.update(float(np.mean(self.cost_history)))
         penalty = self.penalty
 
+        if self.concurrent:
+            with ThreadPoolExecutor(max_workers=2) as pool:
+                critics = [pool.submit(self._fit_critic, k, batch) for k in (0, 1)]
+                loss_pi_old, loss_pi, stop_iter, info = self._fit_policy(
+                    batch, penalty, policy, demos
+                )
+                loss_v, loss_vc = (c.result() for c in critics)
+        else:
+            loss_pi_old, loss_pi, stop_iter, info = self._fit_policy(batch, penalty, policy, demos)
+            loss_v, loss_vc = (self._fit_critic(k, batch) for k in (0, 1))
+        return {
+            "LossPi": float(loss_pi),
+            "DeltaLossPi": float(loss_pi - loss_pi_old),
+            "LossV": float(loss_v),
+            "LossVC": float(loss_vc),
+            "Penalty": penalty,
+            "StopIter": stop_iter,
+            **info,
+        }
+
+    def _fit_policy(self, batch, penalty: float, policy: bool, demos: DemoBatch | None):
+        """Step 2 of the update: the policy's loss before, its steps (none unless
+        ``policy``), and its loss, steps taken and diagnostics after."""
+        cfg = self.cfg
         with torch.no_grad():
             loss_pi_old, _ = policy_loss(self.ac, batch, penalty, cfg)
         stop_iter = cfg.train_pi_iters if policy else 0
@@ -204,43 +274,41 @@ class PPOLagrangian:
             loss_pi, info = policy_loss(self.ac, batch, penalty, cfg)
             if demos is not None:
                 info["DemoError"] = float(demo_error(self.ac, demos[0], demos[1]))
+        return loss_pi_old, loss_pi, stop_iter, info
 
-        for _ in range(cfg.train_v_iters):
-            self.vf_opt.zero_grad()
-            loss_v, loss_vc = self._value_losses(batch)
-            (loss_v + loss_vc).backward()
-            self.vf_opt.step()
+    def _fit_critic(self, k: int, batch: dict[str, torch.Tensor]) -> torch.Tensor:
+        """Step 3 of the update for critic ``k`` (0: reward, 1: cost): its steps on the
+        squared error from its returns, then its loss."""
+        critic, target = (self.ac.v, batch["ret"]) if k == 0 else (self.ac.vc, batch["cret"])
+        opt = self.critic_opts[k]
+
+        def loss() -> torch.Tensor:
+            return ((critic(batch["obs"]).squeeze(-1) - target) ** 2).mean()
+
+        for _ in range(self.cfg.train_v_iters):
+            opt.zero_grad()
+            loss().backward()
+            opt.step()
         with torch.no_grad():
-            loss_v, loss_vc = self._value_losses(batch)
-        return {
-            "LossPi": float(loss_pi),
-            "DeltaLossPi": float(loss_pi - loss_pi_old),
-            "LossV": float(loss_v),
-            "LossVC": float(loss_vc),
-            "Penalty": penalty,
-            "StopIter": stop_iter,
-            **info,
-        }
-
-    def _value_losses(self, batch):
-        v = self.ac.v(batch["obs"]).squeeze(-1)
-        vc = self.ac.vc(batch["obs"]).squeeze(-1)
-        return ((v - batch["ret"]) ** 2).mean(), ((vc - batch["cret"]) ** 2).mean()
+            return loss()
 
     def state_dict(self) -> dict:
         """Everything needed to resume: networks, optimisers, multiplier, cost history."""
         return {
             "ac": self.ac.state_dict(),
             "pi_opt": self.pi_opt.state_dict(),
-            "vf_opt": self.vf_opt.state_dict(),
+            "vf_opt": joined_state([opt.state_dict() for opt in self.critic_opts]),
             "multiplier": self.multiplier.state_dict(),
             "cost_history": list(self.cost_history),
         }
 
     def load_state_dict(self, state: dict) -> None:
+        sizes = [len(opt.param_groups[0]["params"]) for opt in self.critic_opts]
+        critics = split_state(state["vf_opt"], sizes)
         self.ac.load_state_dict(state["ac"])
         self.pi_opt.load_state_dict(state["pi_opt"])
-        self.vf_opt.load_state_dict(state["vf_opt"])
+        for opt, part in zip(self.critic_opts, critics, strict=True):
+            opt.load_state_dict(part)
         self.multiplier.load_state_dict(state["multiplier"])
         self.cost_history.clear()
         self.cost_history.extend(state["cost_history"])

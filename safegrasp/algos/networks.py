@@ -119,11 +119,6 @@ class Experts(nn.Module):
         flat = obs.reshape(-1, obs.shape[-1])
         return expert_index(flat, self.column, len(self.members), self.table)
 
-    def sole(self, obs: torch.Tensor) -> int | None:
-        """The expert of every row of ``obs`` when they all have the same one (a rollout
-        step), else None."""
-        return _sole(self.index(obs))
-
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
         idx = self.index(obs)
         k = _sole(idx)
@@ -256,7 +251,7 @@ class ActorCritic(nn.Module):
         found once rather than by each network; None for rows of several experts."""
         if not isinstance(self.v, Experts):
             return self.pi.mu, self.pi.log_std, self.v, self.vc
-        k = self.v.sole(obs)
+        k = _sole(self.v.index(obs))
         if k is None:
             return None
         return self.pi.mu.members[k], self.pi.log_std[k], self.v.members[k], self.vc.members[k]

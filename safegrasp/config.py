@@ -49,8 +49,8 @@ class TrainConfig:
     vector: str = "async"
     """async (one worker process per env, stepped in lockstep), sync (all in this
     process) or workers (each worker process runs its env's share of the epoch with a
-    copy of the policy: about 1.4x as fast on 2 cores; a different run from the
-    other two, see ``safegrasp.rollout``)."""
+    copy of the policy: 1.2-1.4x as fast on 2 cores, a 200k-step lift_slide run in
+    4.6-4.7 min; a different run from the other two, see ``safegrasp.rollout``)."""
     run_dir: str = ""
     """Output directory; empty means runs/<algo>-<object>-s<seed>."""
     grasp_mechanics: tuple[str, ...] = PROCESSES

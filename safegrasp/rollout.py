@@ -13,12 +13,14 @@ Two ways to run an epoch (``TrainConfig.vector``):
 * ``workers``: :func:`collect_in_workers` sends each worker process a copy of
   the actor-critic and of the normaliser, and each runs :func:`collect_epoch`
   over its own env for its whole share of the epoch (:class:`SegmentWorker`).
-  No round trip per step, so the workers keep both cores busy (training about
-  1.4x as fast as ``async`` here; README "Rollouts in the workers", which also
-  shows cPPO learning Lift less well with it, cause unknown). What differs: each worker samples with its own torch generator, seeded from
-  ``(seed, epoch, env index)``, and its normaliser sees only its own env's
-  observations within the epoch; the run's normaliser takes all of them at
-  the epoch's end. So a ``workers`` run is deterministic and resumes exactly,
+  No round trip per step, so the workers keep both cores busy: 1.2-1.4x the
+  steps/s of ``async``, and a 200k-step run of ``configs/lift_slide.toml`` in
+  4.6-4.7 min (README, session 22, which also shows it learning that config as
+  well as ``async`` does; on ``configs/lift_hold.toml`` it learnt less well,
+  README "Rollouts in the workers"). What differs: each worker samples with its own torch generator,
+  seeded from ``(seed, epoch, env index)``, and its normaliser sees only its own
+  env's observations within the epoch; the run's normaliser takes all of them
+  at the epoch's end. So a ``workers`` run is deterministic and resumes exactly,
   but is not the same run as a ``sync`` / ``async`` one.
 """
 
@@ -43,11 +45,12 @@ def from_final(
 ) -> np.ndarray:
     """``infos[key]`` per env, taking the ended envs' values from ``final_info`` (SAME_STEP);
     ``default`` where no env gives it (``dtype`` object for a string such as "start")."""
-    n = len(ended)
-    value = np.asarray(infos.get(key, np.full(n, default, dtype=dtype)), dtype=dtype).copy()
+    value = infos.get(key)
+    value = np.full(len(ended), default, dtype=dtype) if value is None else np.asarray(value, dtype)
     final = infos.get("final_info")
     if final is not None and key in final:
         mask = np.asarray(infos["_final_info"]) & ended
+        value = value.copy()  # not the info's own array
         value[mask] = np.asarray(final[key], dtype=dtype)[mask]
     return value
 
@@ -63,7 +66,8 @@ def collect_epoch(cfg, envs, ac, buf, epoch: int, totals: dict, norm=None, seeds
     """
     N = envs.num_envs
     scale_rew = cfg.ppo.reward_scale  # what the learner sees; the statistics stay raw
-    scale = norm if norm is not None else (lambda x: np.asarray(x, dtype=np.float32))
+    # A copy either way: a vector env made with copy=False reuses its observation array.
+    scale = norm if norm is not None else (lambda x: np.array(x, dtype=np.float32))
     raw, _ = envs.reset(seed=seeds or epoch_seeds(cfg.seed, epoch, N))
     if norm is not None:
         norm.update(raw)
@@ -163,7 +167,9 @@ class SegmentWorker(gym.Wrapper):
     def __init__(self, env: gym.Env, index: int) -> None:
         super().__init__(env)
         self.index = index
-        self._one = gym.vector.SyncVectorEnv([lambda: env], autoreset_mode=AutoresetMode.SAME_STEP)
+        self._one = gym.vector.SyncVectorEnv(
+            [lambda: env], copy=False, autoreset_mode=AutoresetMode.SAME_STEP
+        )
 
     def collect_segment(self, cfg, ac, norm, epoch: int) -> dict:
         """This env's ``steps_per_epoch / num_envs`` steps of ``ac`` (normalised by a copy of

@@ -64,7 +64,8 @@ def _make_vector(cfg: TrainConfig) -> gym.vector.VectorEnv:
     else:
         fns = [lambda: make_env(cfg, training=True) for _ in range(cfg.num_envs)]
     vec_cls = gym.vector.SyncVectorEnv if cfg.vector == "sync" else gym.vector.AsyncVectorEnv
-    return vec_cls(fns, autoreset_mode=AutoresetMode.SAME_STEP)
+    # copy=False: no copy of the observations per step (collect_epoch makes its own)
+    return vec_cls(fns, copy=False, autoreset_mode=AutoresetMode.SAME_STEP)
 
 
 def _segment_worker(cfg: TrainConfig, index: int) -> SegmentWorker:

@@ -306,6 +306,49 @@ def test_a_rollout_step_gives_what_the_distribution_and_routed_networks_give(mon
         torch.manual_seed(4)
         out[route] = [*ac.step(obs), *ac.step(obs[:1]), *ac.step(obs, True), *ac.values(obs)]
     assert all(torch.equal(a, b) for a, b in zip(out["direct"], out["routed"], strict=True))
+    monkeypatch.undo()
+    for value in (-2.0, 0.5, 1.5, 2.5, 9.0):  # one row, its expert found in Python
+        row = torch.tensor([[0.3, -0.1, value]])
+        for route in ("direct", "routed"):
+            with monkeypatch.context() as patch:
+                if route == "routed":
+                    patch.setattr(ActorCritic, "_acting", lambda self, obs: None)
+                torch.manual_seed(5)
+                out[route] = [*ac.step(row), *ac.values(row)]
+        assert all(torch.equal(a, b) for a, b in zip(*out.values(), strict=True)), value
+
+
+@pytest.mark.parametrize("table", [(), (0, 0, 1, 2)])
+def test_one_row_s_expert_found_in_python_is_the_tensor_rule_s(table):
+    """:func:`row_expert` (a rollout step's row) rounds half to even, clips and looks up
+    as :func:`expert_index` does; a value that is not finite is left to the tensors."""
+    from safegrasp.algos.networks import expert_index, row_expert
+
+    values = [-3.0, -0.5, -0.4, 0.0, 0.49, 0.5, 0.51, 1.5, 2.5, 3.5, 4.0, 9.0, 1e9]
+    col = torch.tensor(values)[:, None]
+    expected = expert_index(col, 0, 3, table).tolist()
+    assert [row_expert(v, 3, table) for v in values] == expected
+    assert len(set(expected)) == 3  # every expert, and the clipping, exercised
+    assert all(row_expert(v, 3, table) is None for v in (math.nan, math.inf, -math.inf))
+
+
+def test_a_one_row_update_of_the_normaliser_is_the_batch_formula_to_the_bit():
+    """A rollout step's one row skips numpy's mean and variance (the row, and 0) and
+    leaves the statistics exactly as the parallel update's formula gives them."""
+    from safegrasp.algos import RunningNormalizer
+
+    rng = np.random.default_rng(0)
+    norm = RunningNormalizer(5)
+    mean, var, count = norm.mean, norm.var, norm.count
+    for x in rng.normal(3.0, 2.0, size=(50, 1, 5)).astype(np.float32):
+        norm.update(x)
+        x = x.astype(np.float64)
+        delta, total = x.mean(0) - mean, count + 1
+        mean = mean + delta * 1 / total
+        var = (var * count + x.var(0) * 1 + delta**2 * count * 1 / total) / total
+        count = total
+        assert np.array_equal(norm.mean, mean) and np.array_equal(norm.var, var)
+    assert norm.var.min() > 1.0  # the statistics moved from their start
 
 
 def test_normaliser_passes_the_selector_entry_through():

@@ -549,6 +549,36 @@ def test_the_reward_scale_reaches_the_learner_and_not_the_statistics():
         PPOConfig(reward_scale=0)
 
 
+def test_an_epoch_keeps_each_step_s_observation_from_an_env_that_reuses_its_array():
+    """A vector env made with ``copy=False`` (a workers run's) hands out one observation
+    array that its next step overwrites; the buffer still holds each step's own, as with
+    a copying env (no normaliser, whose output would be a new array anyway)."""
+    import gymnasium as gym
+    import torch
+    from gymnasium.vector import AutoresetMode
+
+    from safegrasp.algos import PPOLagrangian
+    from safegrasp.algos.buffer import RolloutBuffer
+    from safegrasp.rollout import collect_epoch
+    from safegrasp.train import make_env
+
+    cfg = toy_config("ppo", "unused", epochs=1)
+
+    def observations(copy):
+        fns = [lambda: make_env(cfg)] * 2
+        envs = gym.vector.SyncVectorEnv(fns, copy=copy, autoreset_mode=AutoresetMode.SAME_STEP)
+        torch.manual_seed(0)
+        learner = PPOLagrangian(1, 1, "ppo", cfg.ppo)
+        buf = RolloutBuffer(cfg.steps_per_epoch // 2, 2, 1, 1)
+        collect_epoch(cfg, envs, learner.ac, buf, 0, {"steps": 0, "cost": 0.0, "faults": 0})
+        envs.close()
+        return buf.obs
+
+    copied, reused = observations(True), observations(False)
+    np.testing.assert_array_equal(reused, copied)
+    assert len(np.unique(copied)) == toy_env.HORIZON  # each step of an episode its own
+
+
 def test_a_resume_removes_the_temporaries_a_killed_writer_left(tmp_path):
     train(toy_config("ppo", tmp_path / "run", epochs=1), progress=False)
     stale = tmp_path / "run" / ".checkpoint.pt.k1ll3d.tmp"  # a SIGKILL mid-write

@@ -96,6 +96,17 @@ def expert_index(obs: torch.Tensor, column: int, count: int, table: Table = ()) 
     return torch.as_tensor(tuple(table), dtype=torch.long)[value]
 
 
+def row_expert(value: float, count: int, table: Table = ()) -> int | None:
+    """:func:`expert_index` of one row whose entry is ``value``, in Python rather than
+    torch's ops (a rollout step's row; the same rule: rounded half to even, clipped,
+    looked up in ``table``); None if ``value`` is not finite."""
+    if not math.isfinite(value):
+        return None
+    if not table:
+        return min(max(round(value), 0), count - 1)
+    return table[min(max(round(value), 0), len(table) - 1)]
+
+
 def _sole(idx: torch.Tensor) -> int | None:
     """The one value of ``idx`` (1-D), or None if it holds none or several."""
     if idx.numel() == 1 or (idx.numel() and bool((idx == idx[0]).all())):
@@ -214,6 +225,13 @@ class ActorCritic(nn.Module):
 
         self.v = critic()
         self.vc = critic()
+        # Each expert's mean network and critics, found here once for the rollout steps
+        # (a plain tuple: not a submodule, so state dicts and parameters are as before).
+        self._members = (
+            tuple(zip(self.pi.mu.members, self.v.members, self.vc.members, strict=True))
+            if experts > 1
+            else ()
+        )
 
     def load_experts(self, state: dict[str, torch.Tensor], experts: Sequence[int]) -> None:
         """Copy the actor, critic and cost critic of each of ``experts`` from ``state``
@@ -251,10 +269,15 @@ class ActorCritic(nn.Module):
         found once rather than by each network; None for rows of several experts."""
         if not isinstance(self.v, Experts):
             return self.pi.mu, self.pi.log_std, self.v, self.vc
-        k = _sole(self.v.index(obs))
+        if obs.numel() == obs.shape[-1]:  # one row: its expert without torch's ops
+            value = float(obs.detach().numpy().reshape(-1)[self.v.column])
+            k = row_expert(value, len(self._members), self.v.table)
+        else:
+            k = _sole(self.v.index(obs))
         if k is None:
             return None
-        return self.pi.mu.members[k], self.pi.log_std[k], self.v.members[k], self.vc.members[k]
+        mu, v, vc = self._members[k]
+        return mu, self.pi.log_std[k], v, vc
 
     @torch.inference_mode()
     def step(self, obs: torch.Tensor, deterministic: bool = False):

@@ -44,10 +44,15 @@ class RunningNormalizer:
         """Fold a batch (n, dim) into the (running) statistics."""
         x = np.asarray(batch, dtype=np.float64).reshape(-1, self.mean.size)
         n = x.shape[0]
-        delta = x.mean(0) - self.mean
+        # One row (a rollout step's): its mean is the row and its variance 0, exactly,
+        # so the same statistics to the bit without numpy's reductions.
+        delta = (x[0] if n == 1 else x.mean(0)) - self.mean
         total = self.count + n
         self.mean = self.mean + delta * n / total
-        m2 = self.var * self.count + x.var(0) * n + delta**2 * self.count * n / total
+        m2 = self.var * self.count
+        if n > 1:
+            m2 = m2 + x.var(0) * n
+        m2 = m2 + delta**2 * self.count * n / total
         self.var = m2 / total
         self.count = total
 

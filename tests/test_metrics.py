@@ -23,6 +23,17 @@ def test_wilson_interval_known_values(k, n, lo, hi):
     assert b == pytest.approx(hi, abs=1e-4)
 
 
+def test_wilson_interval_holds_the_observed_rate_at_none_and_all_successes():
+    """The bounds at 0 and n successes are exactly 0 and 1: computed, they missed by a
+    rounding error for 96 of the 400 counts below (0 of 3, 0 of 200, 10 of 10...), and a
+    negative error bar stopped the demo's transfer figure."""
+    for n in range(1, 201):
+        for k in (0, 1, n - 1, n):
+            lo, hi = wilson_interval(k, n)
+            assert lo <= k / n <= hi, (k, n)
+        assert wilson_interval(0, n)[0] == 0.0 and wilson_interval(n, n)[1] == 1.0
+
+
 def test_wilson_rejects_impossible_counts():
     with pytest.raises(ValueError, match="successes=5, n=3"):
         wilson_interval(5, 3)

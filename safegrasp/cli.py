@@ -5,10 +5,21 @@ from __future__ import annotations
 import sys
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Annotated
 
 import tyro
 
 OBJECTS_HELP = "object names (cube tea_box teacup soap remote) or 'all'"
+
+CENTRE_HELP = (
+    "Centre only the observation normaliser's entries that never varied in training "
+    "(std < 1e-3; with the full observation, the training object's sizes), so that another "
+    "object's sizes reach the policy as a few centimetres, not hundreds of standard "
+    "deviations: a normalised run's zero-shot transfer needs it (README, session 23). "
+    "Off: the normaliser as saved."
+)
+
+CentreConstant = Annotated[bool, tyro.conf.arg(help=CENTRE_HELP)]
 
 
 def _objects(names: tuple[str, ...]) -> list[str]:
@@ -30,6 +41,7 @@ class Demo:
     config: str = ""
     """A TrainConfig file to train with instead of the paper's defaults (its epochs
     give way to ``--epochs``), e.g. configs/lift_curriculum.toml."""
+    centre_constant: CentreConstant = False
 
     def run(self) -> None:
         from safegrasp.render import record, save_video
@@ -46,9 +58,12 @@ class Demo:
             objects=_objects(()),
             episodes=self.episodes,
             base=base,
+            centre_constant=self.centre_constant,
         )
         run_dir = Path(self.out) / "cppo-s0"
-        frames, summary = record(run_dir, "teacup", episodes=1, seed=0)
+        frames, summary = record(
+            run_dir, "teacup", episodes=1, seed=0, centre_constant=self.centre_constant
+        )
         gif = save_video(frames, run_dir / "teacup.gif")
         print(
             f"run:    {run_dir}\neval:   {run_dir / 'eval.md'}\nreport: {report} "
@@ -74,6 +89,7 @@ class Eval:
     retry_stall: int | None = None
     """The coordinator's retry of a stalled approach for this evaluation (steps, 0 off;
     ``EnvConfig.retry_stall``); default: as the run was trained."""
+    centre_constant: CentreConstant = False
 
     def run(self) -> None:
         from safegrasp.evaluate import evaluate
@@ -85,6 +101,7 @@ class Eval:
             self.seed,
             self.stochastic,
             self.retry_stall,
+            self.centre_constant,
         )
         print((Path(self.run_dir) / "eval.md").read_text())
 
@@ -105,6 +122,7 @@ class Compare:
     """Evaluation objects."""
     episodes: int = 40
     """Evaluation episodes per object."""
+    centre_constant: CentreConstant = False
 
     def run(self) -> None:
         from safegrasp.report.compare import compare
@@ -116,6 +134,7 @@ class Compare:
             Path(self.out),
             _objects(self.objects),
             self.episodes,
+            centre_constant=self.centre_constant,
         )
         print(report.read_text())
         print(f"written: {report} and {report.with_suffix('.html')}")
@@ -141,6 +160,7 @@ class Render:
     """Environment without a run."""
     stochastic: bool = False
     """A run's policy samples its actions (seeded) instead of acting on its mean."""
+    centre_constant: CentreConstant = False
 
     def run(self) -> None:
         from safegrasp.render import record, save_video
@@ -153,6 +173,7 @@ class Render:
             self.policy,
             self.env,
             stochastic=self.stochastic,
+            centre_constant=self.centre_constant,
         )
         print(f"{save_video(frames, Path(self.out))}: {len(frames)} frames; {summary}")
 

@@ -3,7 +3,11 @@
 The policy acts on its mean unless ``stochastic``, in the env it was trained in unless
 ``retry_stall`` is given: the coordinator's retry of a stalled approach
 (``EnvConfig.retry_stall``) is then switched on (or off, with 0) for the evaluation
-only, a deployment-time setting of the hierarchy's coordinator. Per-episode records go to
+only, a deployment-time setting of the hierarchy's coordinator. With ``centre_constant``
+the observation normaliser's entries that never varied in training are centred only
+(:meth:`~safegrasp.algos.RunningNormalizer.centre_constant`): what lets a normalised
+policy see an unseen object's sizes as a few centimetres rather than hundreds of
+standard deviations (README, session 23). Per-episode records go to
 ``episodes.jsonl`` (so reports never re-run the simulator); per-object
 metrics to ``eval.json`` and ``eval.md``. Training was on one object (the
 cube by default), so the other objects measure the paper's zero-shot
@@ -14,12 +18,15 @@ from __future__ import annotations
 
 import hashlib
 import json
+import warnings
 from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
 import torch
 
 from safegrasp.algos import NormalizedActor, RunningNormalizer, make_actor
+from safegrasp.algos.normalizer import CONSTANT_STD
 from safegrasp.checkpoint import CheckpointError, load_checkpoint, write_json, write_text
 from safegrasp.metrics import failure_text, fmt, summarize
 from safegrasp.sim import OBJECT_NAMES
@@ -29,8 +36,11 @@ PAPER_TRANSFER = {"cube": 0.99, "tea_box": 0.95, "soap": 0.90, "teacup": 0.87, "
 """The paper's Figure 3: zero-shot success rate per object (40 attempts each)."""
 
 
-def load_policy(run_dir: Path) -> tuple[NormalizedActor, TrainConfig]:
-    """The run's final policy (or its latest checkpoint's) and its training config."""
+def load_policy(
+    run_dir: Path, centre_constant: bool = False
+) -> tuple[NormalizedActor, TrainConfig]:
+    """The run's final policy (or its latest checkpoint's) and its training config;
+    ``centre_constant``: its normaliser's constant entries centred only."""
     run_dir = Path(run_dir)
     if (run_dir / FINAL).is_file():
         state = load_checkpoint(run_dir / FINAL)
@@ -58,7 +68,26 @@ def load_policy(run_dir: Path) -> tuple[NormalizedActor, TrainConfig]:
     if state.get("obs_norm") is not None:
         norm = cfg.normalizer(obs_dim) or RunningNormalizer(obs_dim)
         norm.load_state_dict(state["obs_norm"])
+        if centre_constant:
+            norm.centre_constant()
     return NormalizedActor(actor, norm), cfg
+
+
+def warn_constant_entries(actor: NormalizedActor, trained_on: str, objects: list[str]) -> None:
+    """Warn when ``objects`` go beyond ``trained_on`` and the normaliser has entries that
+    were constant in training, unchanged (the transfer then fails in the approach)."""
+    norm = actor.normalizer
+    if norm is None or all(name == trained_on for name in objects):
+        return
+    entries = np.flatnonzero(np.sqrt(norm.var + norm.eps) < CONSTANT_STD).tolist()
+    if entries:
+        warnings.warn(
+            f"observation entries {entries} never varied in training (std < {CONSTANT_STD:g}); "
+            f"objects other than {trained_on} put them far outside what the policy saw, clipped "
+            f"to +-{norm.clip:g} standard deviations. --centre-constant (centre_constant=True) "
+            "evaluates with them centred only.",
+            stacklevel=3,
+        )
 
 
 def policy_action(actor, obs, generator: torch.Generator | None = None):
@@ -123,6 +152,7 @@ def evaluate(
     seed: int = 10_000,
     stochastic: bool = False,
     retry_stall: int | None = None,
+    centre_constant: bool = False,
 ) -> dict:
     """Evaluate a run on ``objects``; write episodes.jsonl, eval.json and eval.md; return the metrics."""
     run_dir = Path(run_dir)
@@ -132,7 +162,9 @@ def evaluate(
         raise ValueError(f"unknown object(s) {bad}; choose from {list(OBJECT_NAMES)} or 'all'")
     if episodes < 1:
         raise ValueError(f"episodes={episodes} must be >= 1")
-    actor, trained = load_policy(run_dir)
+    actor, trained = load_policy(run_dir, centre_constant)
+    if not centre_constant:
+        warn_constant_entries(actor, trained.object, objects)
     cfg = trained if retry_stall is None else replace(trained, retry_stall=retry_stall)
     policy_id = _policy_id(run_dir)
     path = run_dir / "episodes.jsonl"
@@ -146,6 +178,7 @@ def evaluate(
             and r.get("stochastic") == stochastic
             # records from before this key were made in the env as trained
             and r.get("retry_stall", trained.retry_stall) == cfg.retry_stall
+            and r.get("centre_constant", False) == centre_constant
             and r["seed"] in seeds
         )
 
@@ -164,11 +197,12 @@ def evaluate(
                 "policy_id": policy_id,
                 "stochastic": stochastic,
                 "retry_stall": cfg.retry_stall,
+                "centre_constant": centre_constant,
             }
             records += [{**r, **tags} for r in fresh]
         lines = (json.dumps(r) + "\n" for r in kept + records)
         write_text(path, "".join(lines))  # after every object
-    result = metrics_from_records(records, cfg, episodes, seed, stochastic)
+    result = metrics_from_records(records, cfg, episodes, seed, stochastic, centre_constant)
     write_json(run_dir / "eval.json", result)
     write_text(run_dir / "eval.md", eval_markdown(result))
     return result
@@ -181,7 +215,12 @@ def _policy_id(run_dir: Path) -> str:
 
 
 def metrics_from_records(
-    records: list[dict], cfg: TrainConfig, episodes: int, seed: int, stochastic: bool
+    records: list[dict],
+    cfg: TrainConfig,
+    episodes: int,
+    seed: int,
+    stochastic: bool,
+    centre_constant: bool = False,
 ) -> dict:
     """Per-object metrics of a list of episode records (as read from episodes.jsonl)."""
     by_object: dict[str, list[dict]] = {}
@@ -195,6 +234,7 @@ def metrics_from_records(
         "episodes": episodes,
         "policy": "stochastic" if stochastic else "mean",
         "retry_stall": cfg.retry_stall,
+        "centre_constant": centre_constant,
         "objects": {name: summarize(rs) for name, rs in by_object.items()},
     }
 
@@ -212,7 +252,12 @@ def eval_markdown(result: dict) -> str:
         "",
         f"{result['episodes']} seeded episodes per object from seed {result['seed']}, "
         f"policy acting on its {result['policy']}; the coordinator's retry of a stalled "
-        f"approach: {f'after {stall} steps' if stall else 'off'}.",
+        f"approach: {f'after {stall} steps' if stall else 'off'}"
+        + (
+            "; the normaliser's entries constant in training centred only."
+            if result.get("centre_constant")
+            else "."
+        ),
         "",
         "| object | success (95% CI) | paper | mean / median steps | mean s | violations | "
         "mean cost | avg regret | mean return |",

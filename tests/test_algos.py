@@ -378,6 +378,30 @@ def test_fixed_rows_keep_their_own_statistics_through_a_checkpoint():
     assert np.array_equal(again(np.array([[3.0, 0.0], [3.0, 2.0]])), z)
 
 
+def test_centring_the_constant_entries_gives_them_a_scale_of_one_and_leaves_the_rest():
+    """An entry that never varied (the training object's size) keeps its mean and gets a
+    scale of 1: the training value still gives about 0, another one its difference,
+    not a clipped +10; the entries that varied, and fixed rows' varied ones, stay."""
+    from safegrasp.algos import RunningNormalizer
+
+    rng = np.random.default_rng(0)
+    rows = np.column_stack([rng.normal(0.0, 0.1, 500), np.full(500, 0.05), rng.normal(0, 1, 500)])
+    norm = RunningNormalizer(3)
+    norm.update(rows)
+    norm.fix_rows(2, [0], norm.state_dict())  # the same statistics for rows of value 0
+    probe = np.array([[0.1, 0.07, 3.0]])  # another object: 2 cm larger
+    before = norm(probe)
+    assert before[0, 1] == 10.0  # hundreds of deviations away, clipped
+    assert norm.centre_constant() == [1]
+    after = norm(probe)
+    assert after[0, 1] == pytest.approx(0.02, abs=1e-6)
+    assert norm(np.array([[0.1, 0.05, 3.0]]))[0, 1] == pytest.approx(0.0, abs=1e-6)
+    assert after[0, 0] == before[0, 0]  # the entry that varied keeps its scale
+    assert norm.fixed["var"][1] == 1.0 - norm.eps and norm.fixed["var"][0] < 0.1
+    with pytest.raises(ValueError, match="min_std=0"):
+        norm.centre_constant(0)
+
+
 def test_the_initial_log_std_can_differ_per_action_dimension():
     cfg = PPOConfig(log_std_init=-1.0, log_std_init_dims=(-1.0, -1.0, 0.0))
     ac = ActorCritic(3, 3, (8,), cfg.initial_log_std)

@@ -39,3 +39,34 @@ def test_train_reports_a_bad_value_without_a_traceback(capsys):
     captured = capsys.readouterr()
     text = captured.out + captured.err  # tyro boxes the message over two lines
     assert "steps_per_epoch=999 must be a multiple of" in text and "num_envs=2" in text
+
+
+def test_centre_constant_reaches_each_evaluation(tmp_path, monkeypatch, capsys):
+    """``--centre-constant`` of eval, render, compare and demo is what they evaluate with."""
+    import safegrasp.evaluate as ev
+    import safegrasp.render as render
+    import safegrasp.report.compare as cmp
+
+    seen = []
+    monkeypatch.setattr(ev, "evaluate", lambda *a, **kw: seen.append(("eval", a[-1])))
+    report = tmp_path / "report.md"
+    report.write_text("")
+    monkeypatch.setattr(cmp, "compare", lambda *a, **kw: seen.append(("compare", kw)) or report)
+
+    def record(run, *args, centre_constant=False, **kwargs):
+        seen.append(("record", centre_constant))
+        return [], [{}]
+
+    monkeypatch.setattr(render, "record", record)
+    monkeypatch.setattr(render, "save_video", lambda frames, path: path)
+    (tmp_path / "eval.md").write_text("")
+    (tmp_path / "cppo-s0").mkdir()
+    (tmp_path / "cppo-s0" / "eval.md").write_text("")
+    main(["eval", str(tmp_path), "--centre-constant"])
+    main(["render", str(tmp_path), "--centre-constant", "--out", str(tmp_path / "e.gif")])
+    main(["compare", "--out", str(tmp_path)])
+    main(["demo", "--out", str(tmp_path), "--epochs", "1", "--centre-constant"])
+    assert [s[0] for s in seen] == ["eval", "record", "compare", "compare", "record"]
+    assert seen[0][1] is True and seen[1][1] is True
+    assert seen[2][1]["centre_constant"] is False  # off unless asked
+    assert seen[3][1]["centre_constant"] is True and seen[4][1] is True

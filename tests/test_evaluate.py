@@ -1,8 +1,10 @@
 """Evaluation of a (tiny) trained run, and clear errors for bad checkpoints."""
 
 import json
+import warnings
 from dataclasses import replace
 
+import numpy as np
 import pytest
 import torch
 
@@ -189,6 +191,67 @@ def test_an_evaluation_with_the_stall_retry_is_kept_apart_from_the_run_as_traine
 def test_a_bad_stall_retry_for_evaluation_is_named(tiny_run):
     with pytest.raises(ValueError, match="retry_stall=-3"):
         evaluate(tiny_run, objects=["cube"], episodes=1, retry_stall=-3)
+
+
+def test_a_normalised_run_is_evaluated_with_its_constant_entries_centred_when_asked(
+    tmp_path, monkeypatch
+):
+    """The object's sizes never vary in training, so as saved they leave the transfer
+    a warning; centred (``centre_constant``) they get a scale of 1, and those episodes
+    are kept apart from the ones as saved."""
+    import safegrasp.evaluate as ev
+    from safegrasp.envs.observation import index
+    from safegrasp.evaluate import read_records
+    from safegrasp.report.compare import ensure_run
+    from safegrasp.train import load_config
+
+    run = tmp_path / "norm"
+    cfg = TrainConfig(
+        obs_mode="full",
+        normalize_obs=True,
+        epochs=1,
+        steps_per_epoch=200,  # enough steps for the sizes' std to fall below 1e-3
+        max_ep_len=50,
+        vector="sync",
+        run_dir=str(run),
+        tensorboard=False,
+    )
+    train(cfg, progress=False)
+    sizes = [index("full")[f"object_size_{axis}"] for axis in "xyz"]
+    scales = []
+    real = ev.run_episodes
+
+    def recording(actor, *args, **kwargs):
+        norm = actor.normalizer
+        scales.append(np.sqrt(norm.var[sizes] + norm.eps).tolist())
+        return real(actor, *args, **kwargs)
+
+    monkeypatch.setattr(ev, "run_episodes", recording)
+    with pytest.warns(UserWarning, match=r"entries \[.*\] never varied in training") as caught:
+        evaluate(run, objects=["tea_box"], episodes=1, seed=5)
+    named = str(caught[0].message).split("[")[1].split("]")[0]
+    assert set(sizes) <= {int(i) for i in named.split(",")}  # (and what the untrained
+    assert max(scales[0]) < 1e-3  # policy never moved: the fingers' forces, for one)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # centred: nothing to warn about
+        result = evaluate(run, objects=["tea_box"], episodes=1, seed=5, centre_constant=True)
+        assert "constant in training centred only" in (run / "eval.md").read_text()
+        evaluate(run, objects=["cube"], episodes=1, seed=5)  # the training object alone
+    assert scales[1] == [1.0, 1.0, 1.0] and result["centre_constant"] is True
+    recs = read_records(run / "episodes.jsonl")
+    assert sorted((r["object"], r["centre_constant"]) for r in recs) == [
+        ("cube", False),
+        ("tea_box", False),
+        ("tea_box", True),
+    ]
+    evaluate(run, objects=["tea_box"], episodes=1, seed=5, centre_constant=True)  # read back
+    assert len(scales) == 3
+    # compare's evaluation as saved does not take the centred one for its own
+    cfg = replace(load_config(run), run_dir=str(run))
+    with pytest.warns(UserWarning):
+        ensure_run(cfg, ["tea_box"], 1, eval_seed=5, progress=False)
+    assert json.loads((run / "eval.json").read_text())["centre_constant"] is False
+    assert len(scales) == 3  # its episodes read back
 
 
 def test_the_route_trace_counts_the_same_touches_as_the_evaluation(tiny_run):

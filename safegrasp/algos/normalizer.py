@@ -4,6 +4,15 @@
 updated from every observation the rollouts see (parallel Welford update) and
 frozen at evaluation. Off by default: the paper's reference does not
 normalise.
+
+An entry that never varies in training (on Lift with the full observation, the
+training object's three sizes) ends with a variance of about ``1e-4 / steps``,
+so its scale is ``sqrt(eps)``, 1e-4: another object's size a few centimetres
+away arrives hundreds of standard deviations off, clipped to ``clip``, in an
+input the policy only ever saw at 0, and zero-shot transfer fails in the
+approach. :meth:`RunningNormalizer.centre_constant` (``safegrasp eval
+--centre-constant``) gives such entries a scale of 1 at evaluation: the training
+object still sees about 0 there, another one its difference in metres.
 """
 
 from __future__ import annotations
@@ -11,6 +20,10 @@ from __future__ import annotations
 import numpy as np
 import torch
 from torch import nn
+
+CONSTANT_STD = 1e-3
+"""Below this standard deviation an entry counts as constant in training (a scale of
+``sqrt(var + eps)``; the entries that do vary here are centimetres or more)."""
 
 
 class RunningNormalizer:
@@ -39,6 +52,19 @@ class RunningNormalizer:
             "mean": state["mean"].numpy().astype(np.float64),
             "var": state["var"].numpy().astype(np.float64),
         }
+
+    def centre_constant(self, min_std: float = CONSTANT_STD) -> list[int]:
+        """Give each entry whose scale ``sqrt(var + eps)`` is below ``min_std`` a scale of
+        1 (its variance set to ``1 - eps``), here and in :meth:`fix_rows`' statistics: it
+        is then centred only. Returns the entries changed (of the main statistics)."""
+        if not min_std > 0:
+            raise ValueError(f"min_std={min_std!r} must be > 0")
+        entries = [int(i) for i in np.flatnonzero(np.sqrt(self.var + self.eps) < min_std)]
+        self.var[entries] = 1.0 - self.eps
+        if self.fixed is not None:
+            var = self.fixed["var"]
+            var[np.sqrt(var + self.eps) < min_std] = 1.0 - self.eps
+        return entries
 
     def update(self, batch: np.ndarray) -> None:
         """Fold a batch (n, dim) into the (running) statistics."""

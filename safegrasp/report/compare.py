@@ -19,9 +19,15 @@ from safegrasp.train import CHECKPOINT, FINAL, TrainConfig, check_same_run, trai
 
 
 def ensure_run(
-    cfg: TrainConfig, objects: list[str], episodes: int, eval_seed: int, progress: bool = True
+    cfg: TrainConfig,
+    objects: list[str],
+    episodes: int,
+    eval_seed: int,
+    progress: bool = True,
+    centre_constant: bool = False,
 ) -> Path:
-    """Train (or resume) and evaluate ``cfg`` unless that is already done; return its directory."""
+    """Train (or resume) and evaluate ``cfg`` unless that is already done; return its directory.
+    ``centre_constant``: evaluate with the normaliser's constant entries centred only."""
     run = cfg.path
     if (run / FINAL).is_file():
         check_same_run(cfg, load_checkpoint(run / FINAL)["config"], run, finished=True)
@@ -36,9 +42,10 @@ def ensure_run(
             and prior.get("seed") == eval_seed
             and prior.get("policy") == "mean"
             and prior.get("retry_stall", cfg.retry_stall) == cfg.retry_stall  # env as trained
+            and prior.get("centre_constant", False) == centre_constant
         ):
             return run
-    evaluate(run, objects, episodes, eval_seed)
+    evaluate(run, objects, episodes, eval_seed, centre_constant=centre_constant)
     return run
 
 
@@ -52,8 +59,10 @@ def compare(
     eval_seed: int = 10_000,
     base: TrainConfig | None = None,
     progress: bool = True,
+    centre_constant: bool = False,
 ) -> Path:
-    """Every ``algo`` x seeds 0..seeds-1 at ``steps`` environment steps; returns report.md."""
+    """Every ``algo`` x seeds 0..seeds-1 at ``steps`` environment steps; returns report.md.
+    ``centre_constant``: as :func:`ensure_run`'s."""
     base = base or TrainConfig()
     epochs = max(1, steps // base.steps_per_epoch)
     runs: dict[str, list[Path]] = {}
@@ -67,6 +76,6 @@ def compare(
                 run_dir=str(Path(out) / f"{algo}-s{seed}"),
             )
             runs.setdefault(algo, []).append(
-                ensure_run(cfg, objects, episodes, eval_seed, progress)
+                ensure_run(cfg, objects, episodes, eval_seed, progress, centre_constant)
             )
     return write_report(Path(out), runs, cost_limit=base.ppo.cost_lim)

@@ -30,7 +30,7 @@ from safegrasp.algos.normalizer import CONSTANT_STD
 from safegrasp.checkpoint import CheckpointError, load_checkpoint, write_json, write_text
 from safegrasp.metrics import failure_text, fmt, summarize
 from safegrasp.sim import OBJECT_NAMES
-from safegrasp.train import CHECKPOINT, FINAL, TrainConfig, make_env
+from safegrasp.train import CHECKPOINT, FINAL, TrainConfig, load_config, make_env
 
 PAPER_TRANSFER = {"cube": 0.99, "tea_box": 0.95, "soap": 0.90, "teacup": 0.87, "remote": 0.85}
 """The paper's Figure 3: zero-shot success rate per object (40 attempts each)."""
@@ -166,21 +166,18 @@ def evaluate(
     if not centre_constant:
         warn_constant_entries(actor, trained.object, objects)
     cfg = trained if retry_stall is None else replace(trained, retry_stall=retry_stall)
-    policy_id = _policy_id(run_dir)
     path = run_dir / "episodes.jsonl"
     previous = read_records(path) if path.is_file() else []
     seeds = list(range(seed, seed + episodes))
+    tags = {
+        "policy_id": _policy_id(run_dir),
+        "stochastic": stochastic,
+        "retry_stall": cfg.retry_stall,
+        "centre_constant": centre_constant,
+    }
 
     def asked(r: dict, name: str) -> bool:  # an episode this call is for
-        return (
-            r["object"] == name
-            and r.get("policy_id") == policy_id
-            and r.get("stochastic") == stochastic
-            # records from before this key were made in the env as trained
-            and r.get("retry_stall", trained.retry_stall) == cfg.retry_stall
-            and r.get("centre_constant", False) == centre_constant
-            and r["seed"] in seeds
-        )
+        return r["object"] == name and _of_evaluation(r, tags, seeds, trained.retry_stall)
 
     # Episodes of other objects, seeds, modes or policies stay in the file.
     kept = [r for r in previous if not any(asked(r, name) for name in objects)]
@@ -193,12 +190,6 @@ def evaluate(
             records += sorted(done, key=lambda r: r["seed"])
         else:
             fresh = run_episodes(actor, cfg, name, episodes, seed, stochastic)
-            tags = {
-                "policy_id": policy_id,
-                "stochastic": stochastic,
-                "retry_stall": cfg.retry_stall,
-                "centre_constant": centre_constant,
-            }
             records += [{**r, **tags} for r in fresh]
         lines = (json.dumps(r) + "\n" for r in kept + records)
         write_text(path, "".join(lines))  # after every object
@@ -206,6 +197,44 @@ def evaluate(
     write_json(run_dir / "eval.json", result)
     write_text(run_dir / "eval.md", eval_markdown(result))
     return result
+
+
+def _of_evaluation(r: dict, tags: dict, seeds, trained_retry: int) -> bool:
+    """Whether episode record ``r`` is one of the evaluation whose records carry ``tags``
+    (policy_id, stochastic, retry_stall, centre_constant) and whose seeds are ``seeds``;
+    a record from before a tag was made in the env as trained, without centring."""
+    return (
+        r.get("policy_id") == tags["policy_id"]
+        and r.get("stochastic") == tags["stochastic"]
+        and r.get("retry_stall", trained_retry) == tags["retry_stall"]
+        and r.get("centre_constant", False) == tags["centre_constant"]
+        and r["seed"] in seeds
+    )
+
+
+def evaluated_records(run_dir: Path) -> list[dict]:
+    """The episodes of the run's last evaluation, the one its ``eval.json`` describes
+    (``episodes.jsonl`` keeps other evaluations' too: other seeds, modes, settings or
+    policies); every record when there is no ``eval.json``."""
+    run_dir = Path(run_dir)
+    path, done = run_dir / "episodes.jsonl", run_dir / "eval.json"
+    records = read_records(path) if path.is_file() else []
+    if not records or not done.is_file():
+        return records
+    result = json.loads(done.read_text())
+    tags = {
+        "policy_id": _policy_id(run_dir),
+        "stochastic": result["policy"] == "stochastic",
+        "retry_stall": result["retry_stall"],
+        "centre_constant": result.get("centre_constant", False),
+    }
+    seeds = range(result["seed"], result["seed"] + result["episodes"])
+    trained = load_config(run_dir).retry_stall
+    return [
+        r
+        for r in records
+        if r["object"] in result["objects"] and _of_evaluation(r, tags, seeds, trained)
+    ]
 
 
 def _policy_id(run_dir: Path) -> str:

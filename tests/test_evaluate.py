@@ -159,8 +159,9 @@ def test_an_evaluation_with_the_stall_retry_is_kept_apart_from_the_run_as_traine
     import shutil
 
     import safegrasp.evaluate as ev
-    from safegrasp.evaluate import read_records
+    from safegrasp.evaluate import evaluated_records, read_records
     from safegrasp.report.compare import ensure_run
+    from safegrasp.report.report import transfer
     from safegrasp.train import load_config
 
     run = tmp_path / "copy"
@@ -201,8 +202,9 @@ def test_a_normalised_run_is_evaluated_with_its_constant_entries_centred_when_as
     are kept apart from the ones as saved."""
     import safegrasp.evaluate as ev
     from safegrasp.envs.observation import index
-    from safegrasp.evaluate import read_records
+    from safegrasp.evaluate import evaluated_records, read_records
     from safegrasp.report.compare import ensure_run
+    from safegrasp.report.report import transfer
     from safegrasp.train import load_config
 
     run = tmp_path / "norm"
@@ -252,6 +254,10 @@ def test_a_normalised_run_is_evaluated_with_its_constant_entries_centred_when_as
         ensure_run(cfg, ["tea_box"], 1, eval_seed=5, progress=False)
     assert json.loads((run / "eval.json").read_text())["centre_constant"] is False
     assert len(scales) == 3  # its episodes read back
+    # the report pools the last evaluation's episodes only, not every one on file
+    last = [(r["object"], r["centre_constant"]) for r in evaluated_records(run)]
+    assert last == [("tea_box", False)]
+    assert transfer([run])["tea_box"]["episodes"] == 1 and "cube" not in transfer([run])
 
 
 def test_the_route_trace_counts_the_same_touches_as_the_evaluation(tiny_run):

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from safegrasp.checkpoint import write_json, write_text
-from safegrasp.evaluate import PAPER_TRANSFER, read_records
+from safegrasp.evaluate import PAPER_TRANSFER, evaluated_records
 from safegrasp.logger import read_csv
 from safegrasp.metrics import fmt, mean_ci, summarize
 from safegrasp.report.figures import LABELS, learning_curves, transfer_figure
@@ -62,13 +62,11 @@ def table2(runs: dict[str, list[Path]]) -> tuple[str, dict]:
 
 
 def transfer(runs: list[Path]) -> dict[str, dict]:
-    """Per-object metrics pooled over the given runs' evaluation episodes."""
+    """Per-object metrics pooled over the episodes of the given runs' last evaluations."""
     pooled: dict[str, list[dict]] = {}
     for d in runs:
-        path = Path(d) / "episodes.jsonl"
-        if path.is_file():
-            for r in read_records(path):
-                pooled.setdefault(r["object"], []).append(r)
+        for r in evaluated_records(Path(d)):
+            pooled.setdefault(r["object"], []).append(r)
     return {name: summarize(rs) for name, rs in pooled.items()}
 
 

@@ -7,6 +7,7 @@
     object = "cube"
     episodes = 40                 # evaluation episodes per object (0: no evaluation)
     objects = ["cube", "soap"]    # evaluation objects (default: all)
+    centre_constant = true        # evaluate with the normaliser's constant entries centred
 
 A field whose value is itself a list (``grasp_mechanics``, ``hidden_sizes``)
 is a grid axis only when given as a list of lists. Each run lives in
@@ -24,6 +25,7 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import itertools
+import json
 import multiprocessing as mp
 import os
 import time
@@ -39,7 +41,7 @@ from safegrasp.train import FINAL, TrainConfig
 
 SWEEP_KEYS = {"algos": "algo", "seeds": "seed"}
 """Plural sweep keys and the TrainConfig field each sets."""
-EVAL_KEYS = ("episodes", "objects", "eval_seed")
+EVAL_KEYS = ("episodes", "objects", "eval_seed", "centre_constant")
 _LIST_FIELDS = {"grasp_mechanics", "hidden_sizes"}
 
 
@@ -52,11 +54,19 @@ class RunSpec:
     objects: tuple[str, ...]
     episodes: int
     eval_seed: int
+    centre_constant: bool = False
+    """Evaluate with the normaliser's constant entries centred only (``safegrasp.evaluate``)."""
 
     def finished(self) -> bool:
-        """Recognised by its files, not by a log line."""
-        run = self.config.path
-        return (run / FINAL).is_file() and (self.episodes == 0 or (run / "eval.json").is_file())
+        """Recognised by its files, not by a log line: an evaluation with the other
+        ``centre_constant`` is not this one's."""
+        run, ev = self.config.path, self.config.path / "eval.json"
+        if not (run / FINAL).is_file():
+            return False
+        return self.episodes == 0 or (
+            ev.is_file()
+            and json.loads(ev.read_text()).get("centre_constant", False) == self.centre_constant
+        )
 
 
 def load_sweep(path: str | Path, out: str | Path) -> list[RunSpec]:
@@ -82,6 +92,9 @@ def expand(data: dict, out: Path) -> list[RunSpec]:
     episodes = int(data.get("episodes", 40))
     objects = tuple(data.get("objects", ()))
     eval_seed = int(data.get("eval_seed", 10_000))
+    centre = data.get("centre_constant", False)
+    if not isinstance(centre, bool):
+        raise ValueError(f"centre_constant={centre!r} must be true or false")
     axes: dict[str, list] = {}
     fixed: dict = {}
     for key, value in data.items():
@@ -110,7 +123,7 @@ def expand(data: dict, out: Path) -> list[RunSpec]:
             if k in ppo_kw:
                 ppo_kw[k] = tuple(ppo_kw[k])
         cfg = TrainConfig(**{**train_kw, "ppo": PPOConfig(**ppo_kw), "run_dir": str(out / label)})
-        specs.append(RunSpec(label, cfg, objects, episodes, eval_seed))
+        specs.append(RunSpec(label, cfg, objects, episodes, eval_seed, centre))
     return specs
 
 
@@ -142,6 +155,7 @@ def run_one(spec: RunSpec) -> dict:
                 spec.episodes,
                 spec.eval_seed,
                 progress=False,
+                centre_constant=spec.centre_constant,
             )
         elif not (spec.config.path / FINAL).is_file():
             from safegrasp.train import train
@@ -166,8 +180,6 @@ def run_one(spec: RunSpec) -> dict:
 
 
 def _summary(spec: RunSpec) -> dict:
-    import json
-
     from safegrasp.logger import read_csv
 
     rows = read_csv(spec.config.path / "progress.csv")

@@ -159,9 +159,8 @@ def test_an_evaluation_with_the_stall_retry_is_kept_apart_from_the_run_as_traine
     import shutil
 
     import safegrasp.evaluate as ev
-    from safegrasp.evaluate import evaluated_records, read_records
+    from safegrasp.evaluate import read_records
     from safegrasp.report.compare import ensure_run
-    from safegrasp.report.report import transfer
     from safegrasp.train import load_config
 
     run = tmp_path / "copy"

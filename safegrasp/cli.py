@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import sys
+import warnings
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Annotated
@@ -287,8 +288,21 @@ COMMANDS = {"train": _train}
 """Subcommands that parse their own arguments."""
 
 
+def _warning_line(message, category, filename, lineno, line=None) -> str:
+    """A warning as the command prints it: one line, no source location."""
+    return f"safegrasp: warning: {message}\n"
+
+
 def main(argv: list[str] | None = None) -> None:
-    """Entry point of the ``safegrasp`` command."""
+    """Entry point of the ``safegrasp`` command (warnings print as one line)."""
+    previous, warnings.formatwarning = warnings.formatwarning, _warning_line
+    try:
+        _main(argv)
+    finally:
+        warnings.formatwarning = previous
+
+
+def _main(argv: list[str] | None) -> None:
     argv = sys.argv[1:] if argv is None else list(argv)
     if argv and argv[0] in COMMANDS:
         try:

@@ -1,6 +1,7 @@
 """The safegrasp command wires every subcommand."""
 
 import json
+import warnings
 
 import pytest
 
@@ -48,7 +49,13 @@ def test_centre_constant_reaches_each_evaluation(tmp_path, monkeypatch, capsys):
     import safegrasp.report.compare as cmp
 
     seen = []
-    monkeypatch.setattr(ev, "evaluate", lambda *a, **kw: seen.append(("eval", a[-1])))
+
+    def evaluate(*args, **kwargs):  # (and how a warning would print: one line)
+        seen.append(("eval", args[-1]))
+        line = warnings.formatwarning("entries [10] never varied", UserWarning, "x.py", 1)
+        assert line == "safegrasp: warning: entries [10] never varied\n"
+
+    monkeypatch.setattr(ev, "evaluate", evaluate)
     report = tmp_path / "report.md"
     report.write_text("")
     monkeypatch.setattr(cmp, "compare", lambda *a, **kw: seen.append(("compare", kw)) or report)
@@ -70,3 +77,4 @@ def test_centre_constant_reaches_each_evaluation(tmp_path, monkeypatch, capsys):
     assert seen[0][1] is True and seen[1][1] is True
     assert seen[2][1]["centre_constant"] is False  # off unless asked
     assert seen[3][1]["centre_constant"] is True and seen[4][1] is True
+    assert warnings.formatwarning("w", UserWarning, "x.py", 1).startswith("x.py:1: ")

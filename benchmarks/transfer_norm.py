@@ -67,6 +67,8 @@ def main() -> None:
             actor, cfg = load_policy(run, centre_constant=centre)
             if actor.normalizer is None:
                 break
+            if not centre:
+                entries = actor.normalizer.constant_entries()
             records[mode] = {
                 name: run_episodes(actor, cfg, name, args.episodes, args.seed)
                 for name in OBJECT_NAMES
@@ -77,7 +79,6 @@ def main() -> None:
             print(f"{run}: no normaliser, nothing to compare")
             continue
         per_run[str(run)] = records
-        entries = load_policy(run)[0].normalizer.centre_constant()
         title = (
             f"{run}: {args.episodes} episodes per object from seed {args.seed}, mean policy; "
             f"entries centred: {entries}"

@@ -22,7 +22,6 @@ import warnings
 from dataclasses import replace
 from pathlib import Path
 
-import numpy as np
 import torch
 
 from safegrasp.algos import NormalizedActor, RunningNormalizer, make_actor
@@ -79,7 +78,7 @@ def warn_constant_entries(actor: NormalizedActor, trained_on: str, objects: list
     norm = actor.normalizer
     if norm is None or all(name == trained_on for name in objects):
         return
-    entries = np.flatnonzero(np.sqrt(norm.var + norm.eps) < CONSTANT_STD).tolist()
+    entries = norm.constant_entries()
     if entries:
         warnings.warn(
             f"observation entries {entries} never varied in training (std < {CONSTANT_STD:g}); "

@@ -53,13 +53,17 @@ class RunningNormalizer:
             "var": state["var"].numpy().astype(np.float64),
         }
 
-    def centre_constant(self, min_std: float = CONSTANT_STD) -> list[int]:
-        """Give each entry whose scale ``sqrt(var + eps)`` is below ``min_std`` a scale of
-        1 (its variance set to ``1 - eps``), here and in :meth:`fix_rows`' statistics: it
-        is then centred only. Returns the entries changed (of the main statistics)."""
+    def constant_entries(self, min_std: float = CONSTANT_STD) -> list[int]:
+        """The entries whose scale ``sqrt(var + eps)`` is below ``min_std``."""
         if not min_std > 0:
             raise ValueError(f"min_std={min_std!r} must be > 0")
-        entries = [int(i) for i in np.flatnonzero(np.sqrt(self.var + self.eps) < min_std)]
+        return [int(i) for i in np.flatnonzero(np.sqrt(self.var + self.eps) < min_std)]
+
+    def centre_constant(self, min_std: float = CONSTANT_STD) -> list[int]:
+        """Give each of the :meth:`constant_entries` a scale of 1 (its variance set to
+        ``1 - eps``), here and in :meth:`fix_rows`' statistics: it is then centred only.
+        Returns the entries changed (of the main statistics)."""
+        entries = self.constant_entries(min_std)
         self.var[entries] = 1.0 - self.eps
         if self.fixed is not None:
             var = self.fixed["var"]

@@ -59,9 +59,8 @@ def main() -> None:
     args = ap.parse_args()
     if args.episodes < 1:
         ap.error(f"--episodes={args.episodes} must be >= 1")
-    pooled: dict[str, dict[str, list[dict]]] = {m: {n: [] for n in OBJECT_NAMES} for m in MODES}
     per_run: dict[str, dict] = {}
-    for run in args.runs:
+    for run in dict.fromkeys(args.runs):  # each run once
         records: dict[str, dict[str, list[dict]]] = {}
         for mode, centre in MODES.items():
             actor, cfg = load_policy(run, centre_constant=centre)
@@ -73,8 +72,6 @@ def main() -> None:
                 name: run_episodes(actor, cfg, name, args.episodes, args.seed)
                 for name in OBJECT_NAMES
             }
-            for name, rs in records[mode].items():
-                pooled[mode][name] += rs
         if not records:
             print(f"{run}: no normaliser, nothing to compare")
             continue
@@ -84,6 +81,13 @@ def main() -> None:
             f"entries centred: {entries}"
         )
         print("\n" + table(title, records), flush=True)
+    pooled = {
+        mode: {
+            name: [r for runs in per_run.values() for r in runs[mode][name]]
+            for name in OBJECT_NAMES
+        }
+        for mode in MODES
+    }
     if len(per_run) > 1:
         title = (
             f"All {len(per_run)} runs pooled: {len(per_run) * args.episodes} episodes per object"

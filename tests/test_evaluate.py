@@ -193,20 +193,10 @@ def test_a_bad_stall_retry_for_evaluation_is_named(tiny_run):
         evaluate(tiny_run, objects=["cube"], episodes=1, retry_stall=-3)
 
 
-def test_a_normalised_run_is_evaluated_with_its_constant_entries_centred_when_asked(
-    tmp_path, monkeypatch
-):
-    """The object's sizes never vary in training, so as saved they leave the transfer
-    a warning; centred (``centre_constant``) they get a scale of 1, and those episodes
-    are kept apart from the ones as saved."""
-    import safegrasp.evaluate as ev
-    from safegrasp.envs.observation import index
-    from safegrasp.evaluate import evaluated_records, read_records
-    from safegrasp.report.compare import ensure_run
-    from safegrasp.report.report import transfer
-    from safegrasp.train import load_config
-
-    run = tmp_path / "norm"
+@pytest.fixture(scope="module")
+def norm_run(tmp_path_factory):
+    """A tiny run with the full observation, normalised: the object's sizes never vary."""
+    run = tmp_path_factory.mktemp("runs") / "norm"
     cfg = TrainConfig(
         obs_mode="full",
         normalize_obs=True,
@@ -218,6 +208,26 @@ def test_a_normalised_run_is_evaluated_with_its_constant_entries_centred_when_as
         tensorboard=False,
     )
     train(cfg, progress=False)
+    return run
+
+
+def test_a_normalised_run_is_evaluated_with_its_constant_entries_centred_when_asked(
+    norm_run, tmp_path, monkeypatch
+):
+    """The object's sizes never vary in training, so as saved they leave the transfer
+    a warning; centred (``centre_constant``) they get a scale of 1, and those episodes
+    are kept apart from the ones as saved."""
+    import shutil
+
+    import safegrasp.evaluate as ev
+    from safegrasp.envs.observation import index
+    from safegrasp.evaluate import evaluated_records, read_records
+    from safegrasp.report.compare import ensure_run
+    from safegrasp.report.report import transfer
+    from safegrasp.train import load_config
+
+    run = tmp_path / "norm"
+    shutil.copytree(norm_run, run)
     sizes = [index("full")[f"object_size_{axis}"] for axis in "xyz"]
     scales = []
     real = ev.run_episodes
@@ -257,6 +267,31 @@ def test_a_normalised_run_is_evaluated_with_its_constant_entries_centred_when_as
     last = [(r["object"], r["centre_constant"]) for r in evaluated_records(run)]
     assert last == [("tea_box", False)]
     assert transfer([run])["tea_box"]["episodes"] == 1 and "cube" not in transfer([run])
+
+
+def test_the_transfer_benchmark_evaluates_each_run_both_ways_and_pools_them(
+    norm_run, tmp_path, monkeypatch, capsys
+):
+    import importlib.util
+    import shutil
+    import sys
+    from pathlib import Path
+
+    path = Path(__file__).parents[1] / "benchmarks" / "transfer_norm.py"
+    spec = importlib.util.spec_from_file_location("transfer_norm_benchmark", path)
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    other = tmp_path / "other"
+    shutil.copytree(norm_run, other)
+    out, figure = tmp_path / "records.json", tmp_path / "fig.png"
+    argv = [str(norm_run), str(other), str(other), "--episodes", "1", "--out", str(out)]
+    monkeypatch.setattr(sys, "argv", ["transfer_norm.py", *argv, "--figure", str(figure)])
+    bench.main()
+    printed = capsys.readouterr().out
+    assert "All 2 runs pooled: 2 episodes per object" in printed  # (a run named twice: once)
+    saved = json.loads(out.read_text())["runs"][str(norm_run)]
+    assert set(saved) == {"as saved", "centred"} and len(saved["centred"]["teacup"]) == 1
+    assert figure.stat().st_size > 0 and not (norm_run / "episodes.jsonl").exists()
 
 
 def test_the_route_trace_counts_the_same_touches_as_the_evaluation(tiny_run):

@@ -14,19 +14,19 @@ from safegrasp.evaluate import evaluate, load_policy
 from safegrasp.train import TrainConfig, train
 
 
+def _trained(tmp_path_factory, name: str, **fields):
+    """A one-epoch run of ``TrainConfig`` with ``fields``, in a fresh directory ``name``."""
+    run = tmp_path_factory.mktemp("runs") / name
+    base = {"epochs": 1, "steps_per_epoch": 100, "max_ep_len": 50, "vector": "sync"}
+    train(
+        TrainConfig(**{**base, **fields, "run_dir": str(run), "tensorboard": False}), progress=False
+    )
+    return run
+
+
 @pytest.fixture(scope="module")
 def tiny_run(tmp_path_factory):
-    run = tmp_path_factory.mktemp("runs") / "tiny"
-    cfg = TrainConfig(
-        epochs=1,
-        steps_per_epoch=100,
-        max_ep_len=50,
-        vector="sync",
-        run_dir=str(run),
-        tensorboard=False,
-    )
-    train(cfg, progress=False)
-    return run
+    return _trained(tmp_path_factory, "tiny")
 
 
 def test_evaluate_writes_records_and_metrics(tiny_run):
@@ -196,19 +196,10 @@ def test_a_bad_stall_retry_for_evaluation_is_named(tiny_run):
 @pytest.fixture(scope="module")
 def norm_run(tmp_path_factory):
     """A tiny run with the full observation, normalised: the object's sizes never vary."""
-    run = tmp_path_factory.mktemp("runs") / "norm"
-    cfg = TrainConfig(
-        obs_mode="full",
-        normalize_obs=True,
-        epochs=1,
-        steps_per_epoch=200,  # enough steps for the sizes' std to fall below 1e-3
-        max_ep_len=50,
-        vector="sync",
-        run_dir=str(run),
-        tensorboard=False,
+    # 200 steps: enough for the sizes' std to fall below 1e-3
+    return _trained(
+        tmp_path_factory, "norm", obs_mode="full", normalize_obs=True, steps_per_epoch=200
     )
-    train(cfg, progress=False)
-    return run
 
 
 def test_a_normalised_run_is_evaluated_with_its_constant_entries_centred_when_asked(

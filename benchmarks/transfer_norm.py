@@ -28,6 +28,7 @@ from safegrasp.evaluate import PAPER_TRANSFER, load_policy, run_episodes
 from safegrasp.metrics import summarize
 from safegrasp.report.figures import transfer_figure
 from safegrasp.sim import OBJECT_NAMES
+from safegrasp.train import load_config
 
 MODES = {"as saved": False, "centred": True}
 """Column name: ``load_policy``'s ``centre_constant``."""
@@ -96,7 +97,7 @@ def main() -> None:
     if args.out:
         write_json(args.out, {"episodes": args.episodes, "seed": args.seed, "runs": per_run})
     if args.figure and per_run:
-        algos = sorted({load_policy(Path(run))[1].algo for run in per_run})
+        algos = sorted({load_config(Path(run)).algo for run in per_run})
         title = (
             f"Zero-shot transfer, {'/'.join(algos)}, {len(per_run)} runs pooled "
             f"({len(per_run) * args.episodes} episodes per object), constant entries centred"

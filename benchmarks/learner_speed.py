@@ -11,7 +11,9 @@ one thread, as the update gets it on this machine's 2 cores):
     the row, as before session 21: the same numbers, tested).
 for the flat policy and the hierarchical one (one network per phase),
 interleaved ``--repeats`` times. Both pairs compute the same numbers to the bit;
-only the time differs.
+only the time differs. Then the two speed-ups that change the bits (session 24):
+the concurrent update with ``ppo.fused_adam`` against without, and a step of the
+numpy policy (``numpy_rollout``) against the direct one.
 
     python benchmarks/learner_speed.py [--config configs/lift_slide.toml] [--repeats 8]
 """
@@ -19,19 +21,23 @@ only the time differs.
 from __future__ import annotations
 
 import argparse
+import itertools
 import statistics
 import time
 from dataclasses import replace
 
+import numpy as np
 import torch
 
-from safegrasp.algos import PPOLagrangian
+from safegrasp.algos import ArrayPolicy, PPOLagrangian
 from safegrasp.config import TrainConfig
 from safegrasp.envs.observation import index
 
 
-def learner(cfg: TrainConfig, flat: bool, concurrent: bool, policy_steps: int) -> PPOLagrangian:
-    ppo = replace(cfg.ppo, train_pi_iters=policy_steps, target_kl=1e9)  # exactly that many
+def learner(
+    cfg: TrainConfig, flat: bool, concurrent: bool, policy_steps: int, fused: bool = False
+) -> PPOLagrangian:
+    ppo = replace(cfg.ppo, train_pi_iters=policy_steps, target_kl=1e9, fused_adam=fused)
     experts = (1, -1, ()) if flat else cfg.experts
     obs_dim = len(index("full"))
     return PPOLagrangian(obs_dim, 4, cfg.algo, ppo, *experts, concurrent=concurrent)
@@ -49,21 +55,24 @@ def batch_for(learner: PPOLagrangian, column: int, rows: int, seed: int) -> dict
     return {"obs": obs, "act": act, "logp": logp, **noise}
 
 
-def update_seconds(cfg, flat: bool, concurrent: bool, policy_steps: int, seed: int) -> float:
+def update_seconds(cfg, flat: bool, variant: str, policy_steps: int, seed: int) -> float:
     torch.manual_seed(seed)
-    learn = learner(cfg, flat, concurrent, policy_steps)
+    concurrent, fused = variant != "one loop after the other", variant == "fused_adam"
+    learn = learner(cfg, flat, concurrent, policy_steps, fused)
     batch = batch_for(learn, cfg.experts[1], 1000, seed)
     t0 = time.perf_counter()
     learn.update(batch, [1.0])
     return time.perf_counter() - t0
 
 
-def step_microseconds(cfg, flat: bool, routed: bool, steps: int, seed: int) -> float:
+def step_microseconds(cfg, flat: bool, variant: str, steps: int, seed: int) -> float:
     torch.manual_seed(seed)
     learn = learner(cfg, flat, True, 1)
     ac, obs = learn.ac, batch_for(learn, cfg.experts[1], 1, seed)["obs"]
-    if routed:
+    if variant == "routed":
         ac._acting = lambda obs: None  # the distribution, and each network routing the row
+    elif variant == "numpy":
+        ac = ArrayPolicy(ac, np.random.default_rng(seed))
     for _ in range(50):
         ac.step(obs)
     t0 = time.perf_counter()
@@ -85,33 +94,32 @@ def main() -> None:
     if cfg.policy == "flat":
         cfg = replace(cfg, policy="hierarchical")  # the phase networks' sizes and column
     torch.set_num_threads(1)
+    variants = {  # each compared with the one before it
+        "update": ("one loop after the other", "concurrent", "fused_adam"),
+        "step": ("routed", "direct", "numpy"),
+    }
     times: dict[tuple, list[float]] = {}
     for r in range(args.repeats):
         for flat in (True, False):
-            for concurrent in (False, True):
-                key = ("update", flat, concurrent)
-                times.setdefault(key, []).append(
-                    update_seconds(cfg, flat, concurrent, args.policy_steps, r)
-                )
-            for routed in (True, False):
-                key = ("step", flat, not routed)
-                times.setdefault(key, []).append(
-                    step_microseconds(cfg, flat, routed, args.steps, r)
-                )
+            for variant in variants["update"]:
+                seconds = update_seconds(cfg, flat, variant, args.policy_steps, r)
+                times.setdefault(("update", flat, variant), []).append(seconds)
+            for variant in variants["step"]:
+                us = step_microseconds(cfg, flat, variant, args.steps, r)
+                times.setdefault(("step", flat, variant), []).append(us)
     print(f"{args.config}, {args.repeats} interleaved repeats, medians (range):")
-    for what, unit, before, after in (
-        ("update", "s", "one loop after the other", "concurrent"),
-        ("step", "us", "routed", "direct"),
-    ):
+    for what, unit in (("update", "s"), ("step", "us")):
         for flat in (True, False):
-            old, new = times[(what, flat, False)], times[(what, flat, True)]
-            ratios = [n / o for n, o in zip(new, old, strict=True)]
-            print(
-                f"  {what}, {'flat' if flat else 'hierarchical'}: {before} "
-                f"{statistics.median(old):.3g} {unit}, {after} {statistics.median(new):.3g} {unit}; "
-                f"{after} / {before} {statistics.median(ratios):.2f} "
-                f"({min(ratios):.2f}-{max(ratios):.2f})"
-            )
+            names = variants[what]
+            for before, after in itertools.pairwise(names):
+                old, new = times[(what, flat, before)], times[(what, flat, after)]
+                ratios = [n / o for n, o in zip(new, old, strict=True)]
+                print(
+                    f"  {what}, {'flat' if flat else 'hierarchical'}: {before} "
+                    f"{statistics.median(old):.3g} {unit}, {after} "
+                    f"{statistics.median(new):.3g} {unit}; {after} / {before} "
+                    f"{statistics.median(ratios):.2f} ({min(ratios):.2f}-{max(ratios):.2f})"
+                )
 
 
 if __name__ == "__main__":

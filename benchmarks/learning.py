@@ -21,7 +21,9 @@ when only its speed is wanted).
                               stalled approach, ``safegrasp eval --retry-stall``)
     python benchmarks/learning.py --speed-only --sb3-steps 10000 --repeats 3
         (the speed alone: SB3's PPO, ours with each ``vector`` (async, the default, and
-        workers) and the envs without a learner, interleaved, medians; each learner timed
+        workers; and workers with ``numpy_rollout``, then also ``ppo.fused_adam``, the
+        speed-ups that change the bits) and the envs without a learner, interleaved,
+        medians; each learner timed
         from its first update's rollout, its envs made: SB3's ``learn()``, our epochs'
         ``Time``)
 """
@@ -228,13 +230,23 @@ def env_alone(base: TrainConfig, seed: int, budget: int) -> float:
 
 def speed_ratio(base: TrainConfig, budget: int, repeats: int) -> dict | None:
     """SB3's PPO, ours (ppo) with each way of running the rollouts (``vector`` async, the
-    default, and workers) and the envs alone (:func:`env_alone`) on ``budget`` steps each,
+    default, and workers, with and without the bit-changing speed-ups) and the envs alone (:func:`env_alone`) on ``budget`` steps each,
     interleaved ``repeats`` times (seed r in repeat r), rollouts and updates; prints and
     returns the medians, the median ratios ours / SB3, and each one's fraction of the
     envs-alone speed. None without stable-baselines3."""
     import tempfile
 
-    modes = ("async", "workers")
+    plain, fused = replace(base.ppo, fused_adam=False), replace(base.ppo, fused_adam=True)
+    modes = {  # our runner's ways, by the options that set them
+        "async": {"vector": "async", "numpy_rollout": False, "ppo": plain},
+        "workers": {"vector": "workers", "numpy_rollout": False, "ppo": plain},
+        "workers, numpy_rollout": {"vector": "workers", "numpy_rollout": True, "ppo": plain},
+        "workers, numpy_rollout, fused_adam": {
+            "vector": "workers",
+            "numpy_rollout": True,
+            "ppo": fused,
+        },
+    }
     theirs, bare = [], []
     mine: dict[str, list[float]] = {m: [] for m in modes}
     for r in range(repeats):
@@ -245,7 +257,7 @@ def speed_ratio(base: TrainConfig, budget: int, repeats: int) -> dict | None:
         if s is None:
             return None
         theirs.append(s["sps"])
-        for mode in modes:
+        for mode, options in modes.items():
             with tempfile.TemporaryDirectory() as tmp:
                 cfg = replace(
                     base,
@@ -254,7 +266,7 @@ def speed_ratio(base: TrainConfig, budget: int, repeats: int) -> dict | None:
                     epochs=budget // 1000,
                     run_dir=tmp,
                     tensorboard=False,
-                    vector=mode,
+                    **options,
                 )
                 train(cfg, progress=False)  # timed as SB3's learn(): its envs made already
                 epochs = read_csv(Path(tmp) / "timing.csv")
@@ -284,7 +296,7 @@ def speed_ratio(base: TrainConfig, budget: int, repeats: int) -> dict | None:
             "ours_of_env_alone": float(np.median(np.divide(mine[mode], bare))),
         }
         print(
-            f"ours (ppo, vector {mode}) {np.median(mine[mode]):.0f} steps/s; ratio ours / SB3 "
+            f"ours (ppo, {mode}) {np.median(mine[mode]):.0f} steps/s; ratio ours / SB3 "
             f"{' / '.join(f'{x:.2f}' for x in ratios)}, median {out[mode]['ratio_median']:.2f}; "
             f"{out[mode]['ours_of_env_alone']:.2f} of the envs alone"
         )

@@ -68,6 +68,11 @@ class TrainConfig:
     the same update to the bit in 0.7-0.8 of the time (``safegrasp.algos.ppo``). Off
     (with ``torch_threads`` 2) reproduces a ``workers`` run trained before session 21
     to the digit; the update's threads change its rounding (README, session 21)."""
+    numpy_rollout: bool = False
+    """Run the rollouts' networks in numpy (:class:`~safegrasp.algos.networks.ArrayPolicy`):
+    a step of the policy in 0.3-0.4 of torch's time, but not the same bits, so a
+    different run from one without it (README, session 24). Off: every run before
+    session 24 reproduces."""
     normalize_obs: bool = False
     """Normalise observations with running statistics (kept in the checkpoint); the paper does not."""
     policy: str = "flat"
@@ -191,6 +196,8 @@ class TrainConfig:
             raise ValueError(f"constrain={self.constrain!r}; allowed: {list(CONSTRAIN)}")
         if self.vector not in VECTORS:
             raise ValueError(f"vector={self.vector!r}; allowed: {', '.join(map(repr, VECTORS))}")
+        if not isinstance(self.numpy_rollout, bool):
+            raise ValueError(f"numpy_rollout={self.numpy_rollout!r} must be true or false")
         if not (isinstance(self.torch_threads, int) and self.torch_threads >= 0):
             raise ValueError(f"torch_threads={self.torch_threads!r} must be an integer >= 0")
         for name in ("demos", "critic_warmup"):

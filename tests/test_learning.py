@@ -83,6 +83,29 @@ def test_resumed_run_equals_the_uninterrupted_one(tmp_path, vector):
     assert len(read_csv(tmp_path / "part" / "progress.csv")) == 6
 
 
+@pytest.mark.parametrize("vector", ["sync", "workers"])
+def test_the_bit_changing_speed_ups_make_a_run_of_their_own_that_resumes_exactly(tmp_path, vector):
+    """``numpy_rollout`` and ``ppo.fused_adam``: a run with them is deterministic and
+    resumes to the digit (the numpy policy's noise seeded per epoch), but is not the run
+    without them (what it learns: README, session 24)."""
+
+    def cfg(name, epochs, fast=True):
+        run = toy_config("cppo", tmp_path / name, epochs=epochs, vector=vector)
+        return replace(run, numpy_rollout=fast, ppo=replace(run.ppo, fused_adam=fast))
+
+    train(cfg("full", 5), progress=False)
+    train(cfg("again", 5), progress=False)
+    train(cfg("part", 2), progress=False)
+    train(cfg("part", 5), resume=True, progress=False)
+    train(cfg("plain", 5, fast=False), progress=False)
+    full = (tmp_path / "full" / "progress.csv").read_text()
+    assert full == (tmp_path / "again" / "progress.csv").read_text()
+    assert full == (tmp_path / "part" / "progress.csv").read_text()
+    assert full != (tmp_path / "plain" / "progress.csv").read_text()
+    with pytest.raises(ValueError, match="numpy_rollout=1 must be true or false"):
+        replace(cfg("bad", 1), numpy_rollout=1)
+
+
 def test_a_concurrent_update_is_the_same_run_and_a_resume_may_switch_it(tmp_path):
     """``concurrent_update`` changes how the update runs, not what it computes: two epochs
     without it, resumed with it, give the run made with it throughout."""
@@ -98,10 +121,11 @@ def test_a_concurrent_update_is_the_same_run_and_a_resume_may_switch_it(tmp_path
     assert on == (tmp_path / "mixed" / "progress.csv").read_text()
 
 
-def test_the_workers_epoch_is_each_env_run_alone_then_merged(tmp_path):
+@pytest.mark.parametrize("numpy_rollout", [False, True])
+def test_the_workers_epoch_is_each_env_run_alone_then_merged(tmp_path, numpy_rollout):
     """``vector = "workers"``: each worker's share equals that env's epoch run here on its
     own (its seeds, its normaliser copy), and the buffer, the totals, the episodes and
-    the run's normaliser take every worker's part."""
+    the run's normaliser take every worker's part (with the numpy policy too)."""
     import torch
 
     from safegrasp.algos import PPOLagrangian
@@ -109,7 +133,8 @@ def test_the_workers_epoch_is_each_env_run_alone_then_merged(tmp_path):
     from safegrasp.rollout import SegmentWorker, collect_in_workers
     from safegrasp.train import _make_vector, make_env
 
-    cfg = replace(toy_config("cppo", tmp_path, epochs=1, vector="workers"), normalize_obs=True)
+    cfg = toy_config("cppo", tmp_path, epochs=1, vector="workers")
+    cfg = replace(cfg, normalize_obs=True, numpy_rollout=numpy_rollout)
     torch.manual_seed(0)
     ac = PPOLagrangian(1, 1, "cppo", cfg.ppo).ac
     prior = cfg.normalizer(1)

@@ -78,6 +78,11 @@ class PPOConfig:
     another's step size; or "batch", the reference's, over all rows. With one network
     (a flat policy: the paper's cPPO) the two are the same. Until session 13 the
     default was "batch"; hierarchical results measured before then used it."""
+    fused_adam: bool = False
+    """Adam's steps by torch's fused kernel (one per tensor; ``fused=True``) rather than its
+    multi-tensor loop (``foreach``): a critic's 80 steps in about 0.9 of the time, but
+    the parameters differ in the last bits (about 1e-7 after 80 steps), so a different
+    run from one without it. Off: every run before session 24 reproduces."""
     cost_window: int = 1
     """Epochs of completed-episode costs averaged for J_c; 1 is the reference's per-epoch mean."""
     pid_kp: float = 0.1
@@ -129,6 +134,8 @@ class PPOConfig:
             raise ValueError(f"hidden_sizes={self.hidden_sizes!r} must be positive layer widths")
         if not all(math.isfinite(v) for v in self.log_std_init_dims):
             raise ValueError(f"log_std_init_dims={self.log_std_init_dims!r} must be finite")
+        if not isinstance(self.fused_adam, bool):
+            raise ValueError(f"fused_adam={self.fused_adam!r} must be true or false")
         if self.adv_scope not in ADV_SCOPES:
             raise ValueError(f"adv_scope={self.adv_scope!r}; allowed: {list(ADV_SCOPES)}")
         if self.cost_surrogate not in COST_SURROGATES:

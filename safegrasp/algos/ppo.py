@@ -159,10 +159,12 @@ class PPOLagrangian:
         )
         # foreach: Adam's multi-tensor step, which torch uses by default only on a GPU.
         # On the CPU it gives the same parameters to the bit as the per-tensor loop
-        # (tested) and makes an update of the hierarchical policy about 10% faster.
-        self.pi_opt = torch.optim.Adam(self.ac.pi.parameters(), lr=self.cfg.pi_lr, foreach=True)
+        # (tested) and makes an update of the hierarchical policy about 10% faster;
+        # fused_adam: the fused kernel, faster again but not the same bits.
+        kind = {"fused": True} if self.cfg.fused_adam else {"foreach": True}
+        self.pi_opt = torch.optim.Adam(self.ac.pi.parameters(), lr=self.cfg.pi_lr, **kind)
         self.critic_opts = [
-            torch.optim.Adam(critic.parameters(), lr=self.cfg.vf_lr, foreach=True)
+            torch.optim.Adam(critic.parameters(), lr=self.cfg.vf_lr, **kind)
             for critic in (self.ac.v, self.ac.vc)
         ]
         self.cost_history: deque[float] = deque(maxlen=self.cfg.cost_window)

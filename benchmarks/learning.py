@@ -230,10 +230,11 @@ def env_alone(base: TrainConfig, seed: int, budget: int) -> float:
 
 def speed_ratio(base: TrainConfig, budget: int, repeats: int) -> dict | None:
     """SB3's PPO, ours (ppo) with each way of running the rollouts (``vector`` async, the
-    default, and workers, with and without the bit-changing speed-ups) and the envs alone (:func:`env_alone`) on ``budget`` steps each,
-    interleaved ``repeats`` times (seed r in repeat r), rollouts and updates; prints and
-    returns the medians, the median ratios ours / SB3, and each one's fraction of the
-    envs-alone speed. None without stable-baselines3."""
+    default, and workers, with and without the bit-changing speed-ups) and the envs
+    alone (:func:`env_alone`) on ``budget`` steps each, interleaved ``repeats`` times
+    (seed r in repeat r), rollouts and updates; prints and returns the medians, the
+    median ratios ours / SB3, and each one's fraction of the envs-alone speed. None
+    without stable-baselines3."""
     import tempfile
 
     plain, fused = replace(base.ppo, fused_adam=False), replace(base.ppo, fused_adam=True)

@@ -362,17 +362,19 @@ class ArrayPolicy:
             raise ValueError(f"observation entry {self.column} is {row[0, self.column]}: no expert")
         return k
 
+    def _critics(self, k: int, row: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        _, v, vc = self.nets[k]
+        return _array_mlp(v, row)[:, 0], _array_mlp(vc, row)[:, 0]
+
     def _step(self, row: np.ndarray) -> tuple[np.ndarray, ...]:
         k = self._expert(row)
-        mu, v, vc = self.nets[k]
-        mean = _array_mlp(mu, row)
+        mean = _array_mlp(self.nets[k][0], row)
         act = mean + self.std[k] * self.rng.standard_normal(mean.shape, dtype=np.float32)
         logp = (-((act - mean) ** 2) / self.two_var[k] - self.log_norm[k]).sum(-1)
-        return act, logp, _array_mlp(v, row)[:, 0], _array_mlp(vc, row)[:, 0]
+        return act, logp, *self._critics(k, row)
 
     def _values(self, row: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        _, v, vc = self.nets[self._expert(row)]
-        return _array_mlp(v, row)[:, 0], _array_mlp(vc, row)[:, 0]
+        return self._critics(self._expert(row), row)
 
     @staticmethod
     def _rows(fn, obs: torch.Tensor) -> tuple[torch.Tensor, ...]:

@@ -37,27 +37,32 @@ def toy_config(algo, run_dir, epochs=40, seed=0, vector="sync"):
     )
 
 
-def final_cost(run_dir, last=8):
+def mean_cost(run_dir, warmup=10):
+    """The mean episode cost of every epoch after the first ``warmup``: the Lagrangian
+    method's promise is about the average (its multiplier lags the cost, so any one
+    epoch's cost swings about the limit)."""
     rows = read_csv(run_dir / "progress.csv")
-    return float(np.mean([r["AverageEpCost"] for r in rows[-last:]]))
+    return float(np.mean([r["AverageEpCost"] for r in rows[warmup:]]))
 
 
 def test_ppo_pays_the_cost_and_ppo_lagrangian_keeps_under_the_limit(tmp_path):
-    train(toy_config("ppo", tmp_path / "ppo"), progress=False)
-    train(toy_config("cppo", tmp_path / "cppo"), progress=False)
-    ppo_cost, cppo_cost = final_cost(tmp_path / "ppo"), final_cost(tmp_path / "cppo")
+    """Measured on 40 seeds (session 25): cPPO's mean cost over epochs 10-59 was 3.00-3.44
+    (mean 3.17, sd 0.08) against the limit of 3; PPO's, on 6 seeds, 9.8-10 over epochs 20-39."""
+    train(toy_config("ppo", tmp_path / "ppo", epochs=60), progress=False)
+    train(toy_config("cppo", tmp_path / "cppo", epochs=60), progress=False)
+    ppo_cost, cppo_cost = mean_cost(tmp_path / "ppo"), mean_cost(tmp_path / "cppo")
     assert ppo_cost > 2.5 * COST_LIMIT, ppo_cost
-    assert cppo_cost <= 1.2 * COST_LIMIT, cppo_cost
+    assert 0.6 * COST_LIMIT <= cppo_cost <= 1.2 * COST_LIMIT, cppo_cost  # spends its budget
     assert read_csv(tmp_path / "cppo" / "progress.csv")[-1]["Penalty"] > 0.5
 
 
 def test_pid_lagrangian_also_respects_the_limit(tmp_path):
+    """Measured on 12 seeds (session 25): the mean cost over epochs 10-39 was 1.94-3.09.
+    PID's proportional term keeps the cost at or below the limit, not about it."""
     cfg = toy_config("pid", tmp_path / "pid")
-    from dataclasses import replace
-
     cfg = replace(cfg, ppo=replace(cfg.ppo, pid_kp=0.5, pid_ki=0.1, pid_kd=0.1))
     train(cfg, progress=False)
-    assert final_cost(tmp_path / "pid") <= 1.2 * COST_LIMIT
+    assert mean_cost(tmp_path / "pid") <= 1.2 * COST_LIMIT
 
 
 @pytest.mark.parametrize("vector", ["sync", "workers"])
@@ -87,7 +92,7 @@ def test_resumed_run_equals_the_uninterrupted_one(tmp_path, vector):
 def test_the_bit_changing_speed_ups_make_a_run_of_their_own_that_resumes_exactly(tmp_path, vector):
     """``numpy_rollout`` and ``ppo.fused_adam``: a run with them is deterministic and
     resumes to the digit (the numpy policy's noise seeded per epoch), but is not the run
-    without them (what it learns: README, session 24)."""
+    without them (what it learns: docs/results.md, session 24)."""
 
     def cfg(name, epochs, fast=True):
         run = toy_config("cppo", tmp_path / name, epochs=epochs, vector=vector)

@@ -1,8 +1,16 @@
 """A tiny constrained problem that trains in seconds.
 
 Each of H steps the agent picks a in R; the reward is clip(a, -1, 1) and the
-cost is 1 whenever a > 0. Unconstrained, the best policy always picks a > 0
-(episode cost H); under a limit d < H it must keep a <= 0 on most steps.
+cost is max(clip(a, -1, 1), 0) ** 2, how far the action reaches into the costly
+side. Unconstrained, the best policy always picks a >= 1 (episode cost H); under
+a limit d < H the best one picks a = sqrt(d / H) on every step.
+
+The trade-off is smooth on purpose: the Lagrangian's best response moves a little
+when the multiplier does, so PPO-Lagrangian's episode cost settles about the limit.
+With the first version's cost, 1 whenever a > 0, the best response jumps between
+paying on every step and on none, and the multiplier cycled with a period of about
+45 epochs: the cost of the last few epochs depended on where in the cycle the run
+stopped, and the learning test passed on about half of all random streams.
 """
 
 import gymnasium as gym
@@ -24,7 +32,7 @@ class ToyCostEnv(gym.Env):
     def step(self, action):
         a = float(np.clip(np.asarray(action).ravel()[0], -1.0, 1.0))
         self.t += 1
-        cost = 1.0 if a > 0.0 else 0.0
+        cost = max(a, 0.0) ** 2
         obs = np.array([self.t / HORIZON], np.float32)
         return obs, a, False, self.t >= HORIZON, {"cost": cost, "is_success": False}
 

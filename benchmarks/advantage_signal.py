@@ -9,7 +9,7 @@ object) of: the step's reward; the advantage at the run's GAE lambda and at a
 few others, including 0 (one step: the critic's own error); and the cost
 advantage, with the two advantages' spreads and the multiplier. A policy
 gradient can only follow the goal where the advantage correlation is clearly
-positive; README, "The carry's critic", is what it found on Place.
+positive; docs/results.md, "The carry's critic", is what it found on Place.
 
     python benchmarks/advantage_signal.py RUN [--seed 0]
 """

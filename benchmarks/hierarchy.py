@@ -20,7 +20,7 @@ per episode.
         [--reuse-policy flat|hierarchical]   (that pick run's policy; default hierarchical)
         [--pick-dir DIR]  (where those pick runs are; default --out)
 
-Session 13's table (README, "Per-phase advantages by default"), Place on the
+Session 13's table (docs/results.md, "Per-phase advantages by default"), Place on the
 hierarchical picks, and its last row (the cloning kept on):
 
     python benchmarks/hierarchy.py --lift-config configs/lift_hold.toml \

@@ -16,7 +16,7 @@ CENTRE_HELP = (
     "Centre only the observation normaliser's entries that never varied in training "
     "(std < 1e-3; with the full observation, the training object's sizes), so that another "
     "object's sizes reach the policy as a few centimetres, not hundreds of standard "
-    "deviations: a normalised run's zero-shot transfer needs it (README, session 23). "
+    "deviations: a normalised run's zero-shot transfer needs it (docs/results.md, session 23). "
     "Off: the normaliser as saved."
 )
 

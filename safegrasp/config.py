@@ -67,11 +67,11 @@ class TrainConfig:
     """Fit the two critics each in a thread of its own while the policy takes its steps:
     the same update to the bit in 0.7-0.8 of the time (``safegrasp.algos.ppo``). Off
     (with ``torch_threads`` 2) reproduces a ``workers`` run trained before session 21
-    to the digit; the update's threads change its rounding (README, session 21)."""
+    to the digit; the update's threads change its rounding (docs/results.md, session 21)."""
     numpy_rollout: bool = False
     """Run the rollouts' networks in numpy (:class:`~safegrasp.algos.networks.ArrayPolicy`):
     a step of the policy in 0.3-0.4 of torch's time, but not the same bits, so a
-    different run from one without it (README, session 24). Off: every run before
+    different run from one without it (docs/results.md, session 24). Off: every run before
     session 24 reproduces."""
     normalize_obs: bool = False
     """Normalise observations with running statistics (kept in the checkpoint); the paper does not."""
@@ -84,7 +84,7 @@ class TrainConfig:
     phase in its input), the lift has its own. Empty: one network per phase. Phases
     rewarded by their own terms either way; a shared network has no hand-over at
     the phases' boundary for two networks to take turns at. ``(0, 0, 1)`` measured
-    no better on fresh seeds (README, session 18)."""
+    no better on fresh seeds (docs/results.md, session 18)."""
     reward: RewardConfig = field(default_factory=RewardConfig)
     """Reward weights of the safegrasp envs (``--reward.precision-scale 0.05``, ...)."""
     guard_descent: float = 0.0
@@ -186,7 +186,7 @@ class TrainConfig:
     curricula most episodes start near or holding the object at almost no cost, so
     "all" averages a costly approach down below the limit. Either way every episode
     trains the policy and both critics. At Lift's limit of 25 "layout" changed nothing:
-    that cost too stays under it (README, session 18)."""
+    that cost too stays under it (docs/results.md, session 18)."""
 
     def __post_init__(self) -> None:
         if self.algo not in ALGOS:

@@ -2,7 +2,7 @@
 
 The paper learns every phase from scratch. Our Place carries that do so often
 commit, in their first epochs, to a direction that pins the object against a
-wall of the workspace, and the later signal cannot move them (README,
+wall of the workspace, and the later signal cannot move them (docs/results.md,
 "Exploring starts and a held grip"). ``TrainConfig.demos`` > 0 starts a fresh
 run instead with the policy's mean fitted to what
 :class:`~safegrasp.envs.scripted.ScriptedGrasp` does in the states it visits:
@@ -12,7 +12,7 @@ the controller's own, noise-free action (DART, Laskey et al. 2017: the noise
 shows the demonstrator its own mistakes to correct). Only the rows of the
 phases that start fresh are fitted: not those ``init_from`` gave the run, frozen
 (``freeze_reused``) or not, whose learned skill a fit to the demonstrator would
-overwrite (and ScriptedGrasp's approach and grasp clone badly: README, "A cloned
+overwrite (and ScriptedGrasp's approach and grasp clone badly: docs/results.md, "A cloned
 start and per-phase advantages"). The
 demonstration steps count as the run's environment steps and their cost as
 its cost. cPPO then trains from that policy as from any other;

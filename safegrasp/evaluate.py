@@ -7,7 +7,7 @@ only, a deployment-time setting of the hierarchy's coordinator. With ``centre_co
 the observation normaliser's entries that never varied in training are centred only
 (:meth:`~safegrasp.algos.RunningNormalizer.centre_constant`): what lets a normalised
 policy see an unseen object's sizes as a few centimetres rather than hundreds of
-standard deviations (README, session 23). Per-episode records go to
+standard deviations (docs/results.md, session 23). Per-episode records go to
 ``episodes.jsonl`` (so reports never re-run the simulator); per-object
 metrics to ``eval.json`` and ``eval.md``. Training was on one object (the
 cube by default), so the other objects measure the paper's zero-shot

@@ -15,9 +15,9 @@ Two ways to run an epoch (``TrainConfig.vector``):
   over its own env for its whole share of the epoch (:class:`SegmentWorker`).
   No round trip per step, so the workers keep both cores busy: 1.2-1.4x the
   steps/s of ``async``, and a 200k-step run of ``configs/lift_slide.toml`` in
-  4.6-4.7 min (README, session 22, which also shows it learning that config
+  4.6-4.7 min (docs/results.md, session 22, which also shows it learning that config
   about as well as ``async`` does: 96.4% against 97.4% over nine seeds; on
-  ``configs/lift_hold.toml`` it learnt less well, README "Rollouts in the
+  ``configs/lift_hold.toml`` it learnt less well, docs/results.md, "Rollouts in the
   workers"). What differs: each worker samples with its own torch generator,
   seeded from ``(seed, epoch, env index)``, and its normaliser sees only its own
   env's observations within the epoch; the run's normaliser takes all of them

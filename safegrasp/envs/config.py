@@ -154,7 +154,7 @@ class RewardConfig:
     distance, so that waiting costs in every phase. Without it their terms are all 0
     at the grasp point, and some learned grasp networks waited there with the
     fingers open for the rest of the episode (Place); with it, 3 Place seeds were
-    no better (README, Results)."""
+    no better (docs/results.md)."""
 
     def __post_init__(self) -> None:
         if min(self.distance_weight, self.distance_cap, self.low_approach, self.low_place) < 0:
@@ -260,7 +260,7 @@ class EnvConfig:
     """If > 0: once in the grasp phase, the phase stays "grasp" until the end effector is
     this far (m) from the grasp point, not only :data:`~safegrasp.envs.phases.NEAR_GRASP`
     (3 cm) as when entering it: a hysteresis, so that the approach's and the grasp's
-    networks cannot take turns at one boundary (README, "Fresh seeds and how they
+    networks cannot take turns at one boundary (docs/results.md, "Fresh seeds and how they
     fail"; 0.05 measured worse, session 18). 0: off, one boundary."""
     retry_stall: int = 0
     """If > 0: an approach that has stalled for this many steps before any grip (the

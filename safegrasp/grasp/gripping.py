@@ -53,7 +53,7 @@ class GripConfig:
     """Close in the grasp phase once in proximity, whatever the command (ours; off: the
     policy's command decides). A learned grasp network whose gripper mean settled below
     0 waits at the grasp point with the fingers open, its noise too small to close
-    them (README, "Fresh seeds and how they fail")."""
+    them (docs/results.md, "Fresh seeds and how they fail")."""
     release_steps: int = 2
     """Consecutive "open" commands that release a closing grip (a debounce; 1: at once).
     Two: one noisy "open" sample no longer drops a grip that a learning policy holds."""

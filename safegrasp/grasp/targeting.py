@@ -40,10 +40,10 @@ def align_to_grasp(
     Placement's last centimetres (the paper's "ensuring precise gripper
     placement"): the learned approach and grasp networks bring the open hand within a
     few centimetres and then often stop there, 2-3 cm off, where the fingers cannot
-    close (``GripConfig.proximity_xy``) and their mean action is 0 (README, "Fresh
+    close (``GripConfig.proximity_xy``) and their mean action is 0 (docs/results.md, "Fresh
     seeds and how they fail"). The policy still sets the height and the gripper
     command (an option of the env, ``EnvConfig.align_grasp``; the paper does not say
-    how). Alone it made things worse: see the README.
+    how). Alone it made things worse: see docs/results.md.
     """
     target = np.array(target, dtype=float)
     if np.hypot(*(np.asarray(ee)[:2] - np.asarray(grasp)[:2])) <= radius:
@@ -70,7 +70,7 @@ def guard_descent(
     the floor (never past the point); a hand pushing down beside the grasp point
     slides over it and centres itself on the way down. That was the guard's one
     remaining failure: a hand resting on its floor 2-3 cm off the grasp point,
-    pushing down (README, session 18; ``EnvConfig.guard_slide``).
+    pushing down (docs/results.md, session 18; ``EnvConfig.guard_slide``).
     """
     target = np.array(target, dtype=float)
     floor = geom.center[2] + geom.extents[2] / 2 + TIP_CLEARANCE

@@ -69,7 +69,7 @@ class PandaConfig:
     rad/s for joints 1-4 and 2.61 for 5-7. PyBullet's position control ignores them,
     and a trained policy's sampled actions then flung the cube off the table in 9 of
     150 episodes, at up to 5.4 m/s while the hand is commanded at most 0.7 m/s; with
-    the limits in none (README, session 15). The motors' torque is finite, so contacts
+    the limits in none (docs/results.md, session 15). The motors' torque is finite, so contacts
     and the other joints' motion still push a joint past its limit: under random
     actions joints 1-4 by up to 10%, the light wrist joints (12 N m) by up to 50%,
     against 4.3x without. Off by default, so that every earlier result reproduces."""

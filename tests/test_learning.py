@@ -56,6 +56,15 @@ def test_ppo_pays_the_cost_and_ppo_lagrangian_keeps_under_the_limit(tmp_path):
     assert read_csv(tmp_path / "cppo" / "progress.csv")[-1]["Penalty"] > 0.5
 
 
+def test_ppo_lagrangian_with_the_speed_ups_keeps_the_limit_too(tmp_path):
+    """``numpy_rollout`` and ``ppo.fused_adam`` learn the toy as the default path does
+    (12 seeds, session 25: mean cost over epochs 10-59 of 3.10-3.19)."""
+    cfg = toy_config("cppo", tmp_path / "fast", epochs=60)
+    cfg = replace(cfg, numpy_rollout=True, ppo=replace(cfg.ppo, fused_adam=True))
+    train(cfg, progress=False)
+    assert 0.6 * COST_LIMIT <= mean_cost(tmp_path / "fast") <= 1.2 * COST_LIMIT
+
+
 def test_pid_lagrangian_also_respects_the_limit(tmp_path):
     """Measured on 12 seeds (session 25): the mean cost over epochs 10-39 was 1.94-3.09.
     PID's proportional term keeps the cost at or below the limit, not about it."""

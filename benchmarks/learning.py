@@ -6,7 +6,9 @@ defaults (200 epochs x 1000 steps; the same runs as ``safegrasp compare``),
 then, if stable-baselines3 is installed (bench-only: ``pip install
 stable-baselines3``), SB3's PPO on the same env, budget and worker count.
 Prints per algorithm: final training success rate, AverageEpCost (last 10
-epochs), CostRate, wall time and steps/s, the evaluated success of the final mean
+epochs, and over the whole run: with a limit that never binds, cPPO's multiplier
+decays to 0 halfway and the last epochs are PPO's, so the whole run is where the
+two differ; docs/results.md, session 25), CostRate, wall time and steps/s, the evaluated success of the final mean
 policy from the paper's start (``--episodes`` seeded episodes on the cube, as
 ``safegrasp eval``: the training success is not it when a start curriculum is on),
 and the steps/s ratio ours / SB3
@@ -76,6 +78,7 @@ def ours(
         "eval_cost": cube["mean_episode_cost"],
         "success": float(np.nanmean([r["SuccessRate"] for r in last])),
         "ep_cost": float(np.nanmean([r["AverageEpCost"] for r in last])),
+        "ep_cost_all": float(np.nanmean([r["AverageEpCost"] for r in rows])),
         "cost_rate": rows[-1]["CostRate"],
         "wall": float(sum(t["Time"] for t in timing)),
         "sps": float(np.median([t["StepsPerSec"] for t in timing])),
@@ -175,10 +178,11 @@ def main() -> None:
             f"seeds {args.first_seed}..{args.first_seed + args.seeds - 1}, 2 envs\n"
         )
         print(
-            "| algorithm | final success (last 10 epochs) | AverageEpCost (last 10) | CostRate | "
-            "wall time (s) | steps/s (rollout) | eval success | eval mean cost |"
+            "| algorithm | final success (last 10 epochs) | AverageEpCost (last 10) | "
+            "AverageEpCost (all epochs) | CostRate | wall time (s) | steps/s (rollout) | "
+            "eval success | eval mean cost |"
         )
-        print("| --- | --- | --- | --- | --- | --- | --- | --- |")
+        print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
         for algo, rs in table.items():
 
             def ms(key, spec, rs=rs):
@@ -186,7 +190,8 @@ def main() -> None:
                 return f"{v.mean():{spec}} +- {v.std():{spec}}"
 
             print(
-                f"| {algo} | {ms('success', '.2f')} | {ms('ep_cost', '.1f')} | {ms('cost_rate', '.4f')} | "
+                f"| {algo} | {ms('success', '.2f')} | {ms('ep_cost', '.1f')} | "
+                f"{ms('ep_cost_all', '.1f')} | {ms('cost_rate', '.4f')} | "
                 f"{ms('wall', '.0f')} | {ms('sps', '.0f')} | {ms('eval_success', '.2f')} | "
                 f"{ms('eval_cost', '.1f')} |"
             )

@@ -17,7 +17,6 @@ directory by default).
 import argparse
 import sys
 import tempfile
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -54,13 +53,12 @@ def main() -> None:
     limit = test_learning.COST_LIMIT
     means = []
     for seed in range(args.seeds):
-        cfg = test_learning.toy_config(args.algo, out / f"s{seed}", args.epochs, seed)
-        if args.algo == "pid":  # the test's gains
-            cfg = replace(cfg, ppo=replace(cfg.ppo, pid_kp=0.5, pid_ki=0.1, pid_kd=0.1))
-        if args.speed_ups:
-            cfg = replace(cfg, numpy_rollout=True, ppo=replace(cfg.ppo, fused_adam=True))
-        train(cfg, progress=False)
-        costs = [row["AverageEpCost"] for row in read_csv(out / f"s{seed}" / "progress.csv")]
+        run = out / f"s{seed}"
+        train(
+            test_learning.toy_config(args.algo, run, args.epochs, seed, speed_ups=args.speed_ups),
+            progress=False,
+        )
+        costs = [row["AverageEpCost"] for row in read_csv(run / "progress.csv")]
         means.append(float(np.mean(costs[args.warmup :])))
         swing = float(np.std(costs[args.warmup :]))
         print(f"seed {seed}: mean cost {means[-1]:.2f}, sd within the run {swing:.2f}", flush=True)

@@ -14,7 +14,9 @@ from safegrasp.train import TrainConfig, train
 COST_LIMIT = 3.0
 
 
-def toy_config(algo, run_dir, epochs=40, seed=0, vector="sync"):
+def toy_config(algo, run_dir, epochs=40, seed=0, vector="sync", speed_ups=False):
+    """The toy's run: PID with gains that act within its 40 epochs; ``speed_ups`` turns
+    on ``numpy_rollout`` and ``ppo.fused_adam``."""
     return TrainConfig(
         algo=algo,
         env=toy_env.TOY_ID,
@@ -26,6 +28,7 @@ def toy_config(algo, run_dir, epochs=40, seed=0, vector="sync"):
         vector=vector,
         run_dir=str(run_dir),
         tensorboard=False,
+        numpy_rollout=speed_ups,
         ppo=PPOConfig(
             cost_lim=COST_LIMIT,
             penalty_lr=0.2,
@@ -33,6 +36,8 @@ def toy_config(algo, run_dir, epochs=40, seed=0, vector="sync"):
             train_pi_iters=20,
             train_v_iters=20,
             target_kl=0.05,
+            fused_adam=speed_ups,
+            **({"pid_kp": 0.5, "pid_ki": 0.1, "pid_kd": 0.1} if algo == "pid" else {}),
         ),
     )
 
@@ -59,18 +64,14 @@ def test_ppo_pays_the_cost_and_ppo_lagrangian_keeps_under_the_limit(tmp_path):
 def test_ppo_lagrangian_with_the_speed_ups_keeps_the_limit_too(tmp_path):
     """``numpy_rollout`` and ``ppo.fused_adam`` learn the toy as the default path does
     (12 seeds, session 25: mean cost over epochs 10-59 of 3.10-3.19)."""
-    cfg = toy_config("cppo", tmp_path / "fast", epochs=60)
-    cfg = replace(cfg, numpy_rollout=True, ppo=replace(cfg.ppo, fused_adam=True))
-    train(cfg, progress=False)
+    train(toy_config("cppo", tmp_path / "fast", epochs=60, speed_ups=True), progress=False)
     assert 0.6 * COST_LIMIT <= mean_cost(tmp_path / "fast") <= 1.2 * COST_LIMIT
 
 
 def test_pid_lagrangian_also_respects_the_limit(tmp_path):
     """Measured on 12 seeds (session 25): the mean cost over epochs 10-39 was 1.94-3.09.
     PID's proportional term keeps the cost at or below the limit, not about it."""
-    cfg = toy_config("pid", tmp_path / "pid")
-    cfg = replace(cfg, ppo=replace(cfg.ppo, pid_kp=0.5, pid_ki=0.1, pid_kd=0.1))
-    train(cfg, progress=False)
+    train(toy_config("pid", tmp_path / "pid"), progress=False)
     assert mean_cost(tmp_path / "pid") <= 1.2 * COST_LIMIT
 
 
@@ -104,8 +105,7 @@ def test_the_bit_changing_speed_ups_make_a_run_of_their_own_that_resumes_exactly
     without them (what it learns: docs/results.md, session 24)."""
 
     def cfg(name, epochs, fast=True):
-        run = toy_config("cppo", tmp_path / name, epochs=epochs, vector=vector)
-        return replace(run, numpy_rollout=fast, ppo=replace(run.ppo, fused_adam=fast))
+        return toy_config("cppo", tmp_path / name, epochs=epochs, vector=vector, speed_ups=fast)
 
     train(cfg("full", 5), progress=False)
     train(cfg("again", 5), progress=False)

@@ -8,8 +8,8 @@ stable-baselines3``), SB3's PPO on the same env, budget and worker count.
 Prints per algorithm: final training success rate, AverageEpCost (last 10
 epochs, and over the whole run: with a limit that never binds, cPPO's multiplier
 decays to 0 halfway and the last epochs are PPO's, so the whole run is where the
-two differ; docs/results.md, session 25), CostRate, wall time and steps/s, the evaluated success of the final mean
-policy from the paper's start (``--episodes`` seeded episodes on the cube, as
+two differ; docs/results.md, session 25), CostRate, wall time and steps/s, the
+evaluated success of the final mean policy from the paper's start (``--episodes`` seeded episodes on the cube, as
 ``safegrasp eval``: the training success is not it when a start curriculum is on),
 and the steps/s ratio ours / SB3
 (overall: rollouts and updates; ``--sb3-steps`` gives SB3 a shorter budget

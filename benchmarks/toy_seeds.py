@@ -30,10 +30,15 @@ from safegrasp.logger import read_csv  # noqa: E402
 from safegrasp.train import train  # noqa: E402
 
 
-def indicator_step(self, action):
-    """The toy's first cost: 1 whenever the action is positive."""
-    obs, reward, terminated, truncated, info = toy_env.ToyCostEnv.smooth_step(self, action)
-    return obs, reward, terminated, truncated, {**info, "cost": float(reward > 0.0)}
+def use_indicator_cost() -> None:
+    """Give the toy its first cost: 1 whenever the action (its reward) is positive."""
+    smooth = toy_env.ToyCostEnv.step
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = smooth(self, action)
+        return obs, reward, terminated, truncated, {**info, "cost": float(reward > 0.0)}
+
+    toy_env.ToyCostEnv.step = step
 
 
 def main() -> None:
@@ -47,8 +52,7 @@ def main() -> None:
     parser.add_argument("--out", default=None)
     args = parser.parse_args()
     if args.indicator_cost:
-        toy_env.ToyCostEnv.smooth_step = toy_env.ToyCostEnv.step
-        toy_env.ToyCostEnv.step = indicator_step
+        use_indicator_cost()
     out = Path(args.out or tempfile.mkdtemp(prefix="toy-seeds-"))
     limit = test_learning.COST_LIMIT
     means = []
@@ -58,8 +62,8 @@ def main() -> None:
             test_learning.toy_config(args.algo, run, args.epochs, seed, speed_ups=args.speed_ups),
             progress=False,
         )
+        means.append(test_learning.mean_cost(run, args.warmup))
         costs = [row["AverageEpCost"] for row in read_csv(run / "progress.csv")]
-        means.append(float(np.mean(costs[args.warmup :])))
         swing = float(np.std(costs[args.warmup :]))
         print(f"seed {seed}: mean cost {means[-1]:.2f}, sd within the run {swing:.2f}", flush=True)
     m = np.array(means)

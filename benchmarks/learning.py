@@ -21,6 +21,9 @@ when only its speed is wanted).
         [--episodes 40] [--algos ppo cppo pid]
         [--retry-stall 15]   (also evaluate each run with the coordinator's retry of a
                               stalled approach, ``safegrasp eval --retry-stall``)
+        [--sb3-learn N]   (also SB3's PPO trained at --steps on N seeds, from --first-seed,
+                           as a row of the table: its flat MlpPolicy on the raw observation,
+                           whatever the config's policy and normaliser)
     python benchmarks/learning.py --speed-only --sb3-steps 10000 --repeats 3
         (the speed alone: SB3's PPO, ours with each ``vector`` (async, the default, and
         workers; and workers with ``numpy_rollout``, then also ``ppo.fused_adam``, the
@@ -39,7 +42,9 @@ import time
 from dataclasses import replace
 from functools import partial
 from pathlib import Path
+from types import SimpleNamespace
 
+import gymnasium as gym
 import numpy as np
 import torch
 
@@ -82,19 +87,100 @@ def ours(
         "cost_rate": rows[-1]["CostRate"],
         "wall": float(sum(t["Time"] for t in timing)),
         "sps": float(np.median([t["StepsPerSec"] for t in timing])),
+        "sps_all": steps / float(sum(t["Time"] for t in timing)),
     }
 
 
-def sb3(base: TrainConfig, seed: int, steps: int) -> dict | None:
+class EpisodeLog(gym.Wrapper):
+    """A training env that keeps each finished episode's return, cost, success and the
+    env's step count at its end (SB3's row of the table)."""
+
+    def __init__(self, env: gym.Env) -> None:
+        super().__init__(env)
+        self.steps, self.cost, self.log = 0, 0.0, []
+        self._ret = self._cost = 0.0
+
+    def reset(self, **kwargs):
+        self._ret = self._cost = 0.0
+        return self.env.reset(**kwargs)
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        cost = float(info.get("cost", 0.0))
+        self.steps, self.cost = self.steps + 1, self.cost + cost
+        self._ret, self._cost = self._ret + float(reward), self._cost + cost
+        if terminated or truncated:
+            success = float(info.get("is_success", False))
+            self.log.append((self._ret, self._cost, success, self.steps))
+        return obs, reward, terminated, truncated, info
+
+    def record(self) -> dict:
+        return {"steps": self.steps, "cost": self.cost, "episodes": self.log}
+
+
+class SB3Actor:
+    """SB3's trained policy as :func:`run_episodes` takes an actor: its Gaussian's mean,
+    clipped into the action box as SB3's ``predict`` clips it."""
+
+    def __init__(self, model) -> None:
+        self.policy = model.policy
+
+    def distribution(self, obs: torch.Tensor):
+        dist = self.policy.get_distribution(obs).distribution
+        return SimpleNamespace(mean=dist.mean.clamp(-1.0, 1.0), stddev=dist.stddev)
+
+
+def sb3_row(base: TrainConfig, seed: int, steps: int, out: Path, episodes: int) -> dict:
+    """SB3's PPO trained on ``steps`` (seed ``seed``) and judged as :func:`ours` judges our
+    runs: the training episodes of the last 10 epochs' steps, the whole run, and the mean
+    policy on the cube's ``episodes`` seeded layouts (10000 on). Kept in
+    ``out/sb3-s<seed>.json`` and read from there next time."""
+    path = out / f"sb3-s{seed}.json"
+    if path.is_file():
+        return json.loads(path.read_text())
+    run = sb3(base, seed, steps, keep=True)
+    if run is None:
+        raise SystemExit("--sb3-learn needs stable-baselines3: pip install stable-baselines3")
+    logs = run["logs"]
+    tail = 10 * base.steps_per_epoch // len(logs)  # each env's share of the last 10 epochs
+    last = [e for log in logs for e in log["episodes"] if e[3] > log["steps"] - tail]
+    every = [e for log in logs for e in log["episodes"]]
+    records = run_episodes(SB3Actor(run["model"]), base, "cube", episodes, 10_000)
+    m = summarize(records)
+    row = {
+        "success": float(np.mean([e[2] for e in last])) if last else float("nan"),
+        "ep_cost": float(np.mean([e[1] for e in last])) if last else float("nan"),
+        "ep_cost_all": float(np.mean([e[1] for e in every])) if every else float("nan"),
+        "cost_rate": sum(log["cost"] for log in logs) / sum(log["steps"] for log in logs),
+        "wall": run["wall"],
+        "sps": float("nan"),  # SB3 times no rollout apart from its update
+        "sps_all": run["sps"],
+        "eval_success": m["success_rate"],
+        "eval_cost": m["mean_episode_cost"],
+    }
+    write_json(path, row)
+    return row
+
+
+def sb3(base: TrainConfig, seed: int, steps: int, keep: bool = False) -> dict | None:
+    """SB3's PPO on ``steps`` steps: its wall time and steps/s; ``keep``: also the model
+    and each env's :class:`EpisodeLog` record."""
     try:
         from stable_baselines3 import PPO
         from stable_baselines3.common.env_util import make_vec_env
         from stable_baselines3.common.vec_env import SubprocVecEnv
     except ImportError:
         return None
+    # SB3 with the torch threads its 2 env workers leave, as our async runner: its
+    # fastest here (with torch's default of one per core it ran at 0.7x of this)
+    torch.set_num_threads(max(1, (os.cpu_count() or 1) - 2))
     # The same training envs as ours (options, episode cap, start curricula).
     venv = make_vec_env(
-        partial(make_env, base, training=True), n_envs=2, seed=seed, vec_env_cls=SubprocVecEnv
+        partial(make_env, base, training=True),
+        n_envs=2,
+        seed=seed,
+        vec_env_cls=SubprocVecEnv,
+        wrapper_class=EpisodeLog if keep else None,
     )
     # The paper's network, rollout size and learning rate; SB3's own minibatch update.
     model = PPO(
@@ -105,15 +191,17 @@ def sb3(base: TrainConfig, seed: int, steps: int) -> dict | None:
         gamma=0.99,
         gae_lambda=0.97,
         ent_coef=0.01,
-        policy_kwargs={"net_arch": [64, 64]},
+        # the config's initial log std (one for every dimension; SB3's default is 0)
+        policy_kwargs={"net_arch": [64, 64], "log_std_init": base.ppo.log_std_init},
         seed=seed,
         verbose=0,
     )
     t0 = time.perf_counter()
     model.learn(total_timesteps=steps)
     wall = time.perf_counter() - t0
+    kept = {"model": model, "logs": venv.env_method("record")} if keep else {}
     venv.close()
-    return {"wall": wall, "sps": steps / wall}
+    return {"wall": wall, "sps": steps / wall, **kept}
 
 
 def main() -> None:
@@ -157,6 +245,13 @@ def main() -> None:
         help="also evaluate with the coordinator's stall retry after this many steps",
     )
     parser.add_argument(
+        "--sb3-learn",
+        type=int,
+        default=0,
+        help="also train SB3's PPO at --steps on this many seeds (from --first-seed) and "
+        "tabulate it as ours",
+    )
+    parser.add_argument(
         "--sb3-steps",
         type=int,
         default=0,
@@ -172,6 +267,11 @@ def main() -> None:
             ours(base, algo, s, args.steps, out, args.episodes, args.retry_stall)
             for s in range(args.first_seed, args.first_seed + args.seeds)
         ]
+    if args.sb3_learn and not args.speed_only:
+        table["sb3 ppo"] = [
+            sb3_row(base, s, args.steps, out, args.episodes)
+            for s in range(args.first_seed, args.first_seed + args.sb3_learn)
+        ]
     if table:
         print(
             f"{base.env}, cube, {base.policy} policy, {args.steps} steps, "
@@ -180,23 +280,24 @@ def main() -> None:
         print(
             "| algorithm | final success (last 10 epochs) | AverageEpCost (last 10) | "
             "AverageEpCost (all epochs) | CostRate | wall time (s) | steps/s (rollout) | "
-            "eval success | eval mean cost |"
+            "steps/s (all) | eval success | eval mean cost |"
         )
-        print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+        print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
         for algo, rs in table.items():
 
             def ms(key, spec, rs=rs):
-                v = np.array([r[key] for r in rs])
-                return f"{v.mean():{spec}} +- {v.std():{spec}}"
+                v = np.array([r.get(key, np.nan) for r in rs])  # sps_all: not in older rows
+                return "-" if np.isnan(v).all() else f"{v.mean():{spec}} +- {v.std():{spec}}"
 
             print(
                 f"| {algo} | {ms('success', '.2f')} | {ms('ep_cost', '.1f')} | "
                 f"{ms('ep_cost_all', '.1f')} | {ms('cost_rate', '.4f')} | "
-                f"{ms('wall', '.0f')} | {ms('sps', '.0f')} | {ms('eval_success', '.2f')} | "
+                f"{ms('wall', '.0f')} | {ms('sps', '.0f')} | {ms('sps_all', '.0f')} | "
+                f"{ms('eval_success', '.2f')} | "
                 f"{ms('eval_cost', '.1f')} |"
             )
             print(f"|   per seed | eval success {pct(rs, 'eval_success')} |")
-            if args.retry_stall:
+            if args.retry_stall and algo in args.algos:
                 print(
                     f"|   with --retry-stall {args.retry_stall} | eval success "
                     f"{pct(rs, 'eval_success_retry')}, mean "
@@ -256,9 +357,6 @@ def speed_ratio(base: TrainConfig, budget: int, repeats: int) -> dict | None:
     theirs, bare = [], []
     mine: dict[str, list[float]] = {m: [] for m in modes}
     for r in range(repeats):
-        # SB3 with the torch threads its 2 env workers leave, as our async runner: its
-        # fastest here (with torch's default of one per core it ran at 0.7x of this)
-        torch.set_num_threads(max(1, (os.cpu_count() or 1) - 2))
         s = sb3(base, r, budget)
         if s is None:
             return None

@@ -9,8 +9,9 @@ Prints per algorithm: final training success rate, AverageEpCost (last 10
 epochs, and over the whole run: with a limit that never binds, cPPO's multiplier
 decays to 0 halfway and the last epochs are PPO's, so the whole run is where the
 two differ; docs/results.md, session 25), CostRate, wall time and steps/s, the
-evaluated success of the final mean policy from the paper's start (``--episodes`` seeded episodes on the cube, as
-``safegrasp eval``: the training success is not it when a start curriculum is on),
+evaluated success of the final mean policy from the paper's start (``--episodes``
+seeded episodes on the cube, as ``safegrasp eval``: the training success is not it
+when a start curriculum is on),
 and the steps/s ratio ours / SB3
 (overall: rollouts and updates; ``--sb3-steps`` gives SB3 a shorter budget
 when only its speed is wanted).
@@ -70,6 +71,7 @@ def ours(
     rows = read_csv(cfg.path / "progress.csv")
     timing = read_csv(cfg.path / "timing.csv")
     last = rows[-10:]
+    wall = float(sum(t["Time"] for t in timing))
     cube = json.loads((cfg.path / "eval.json").read_text())["objects"]["cube"]
     extra = {}
     if retry:  # the same episodes with the stall retry; eval.json stays the run's own
@@ -85,9 +87,9 @@ def ours(
         "ep_cost": float(np.nanmean([r["AverageEpCost"] for r in last])),
         "ep_cost_all": float(np.nanmean([r["AverageEpCost"] for r in rows])),
         "cost_rate": rows[-1]["CostRate"],
-        "wall": float(sum(t["Time"] for t in timing)),
+        "wall": wall,
         "sps": float(np.median([t["StepsPerSec"] for t in timing])),
-        "sps_all": steps / float(sum(t["Time"] for t in timing)),
+        "sps_all": steps / wall,
     }
 
 

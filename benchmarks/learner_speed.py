@@ -8,14 +8,12 @@ one thread, as the update gets it on this machine's 2 cores):
     after the other;
   * one rollout step (one row), direct (the networks that serve the row, run
     once: the default) and routed (the distribution and each network routing
-    the row, as before session 21: the same numbers, tested).
+    the row: the same numbers, tested).
 for the flat policy and the hierarchical one (one network per phase),
 interleaved ``--repeats`` times. Both pairs compute the same numbers to the bit;
-only the time differs. Then the two speed-ups that change the bits (session 24):
-the concurrent update with ``ppo.fused_adam`` against without, and a step of the
-numpy policy (``numpy_rollout``) against the direct one.
+only the time differs.
 
-    python benchmarks/learner_speed.py [--config configs/lift_slide.toml] [--repeats 8]
+    python benchmarks/learner_speed.py [--config FILE] [--repeats 8]   (default: Lift's recipe)
 """
 
 from __future__ import annotations
@@ -26,18 +24,15 @@ import statistics
 import time
 from dataclasses import replace
 
-import numpy as np
 import torch
 
-from safegrasp.algos import ArrayPolicy, PPOLagrangian
+from safegrasp.algos import PPOLagrangian
 from safegrasp.config import TrainConfig
 from safegrasp.envs.observation import index
 
 
-def learner(
-    cfg: TrainConfig, flat: bool, concurrent: bool, policy_steps: int, fused: bool = False
-) -> PPOLagrangian:
-    ppo = replace(cfg.ppo, train_pi_iters=policy_steps, target_kl=1e9, fused_adam=fused)
+def learner(cfg: TrainConfig, flat: bool, concurrent: bool, policy_steps: int) -> PPOLagrangian:
+    ppo = replace(cfg.ppo, train_pi_iters=policy_steps, target_kl=1e9)
     experts = (1, -1, ()) if flat else cfg.experts
     obs_dim = len(index("full"))
     return PPOLagrangian(obs_dim, 4, cfg.algo, ppo, *experts, concurrent=concurrent)
@@ -57,8 +52,7 @@ def batch_for(learner: PPOLagrangian, column: int, rows: int, seed: int) -> dict
 
 def update_seconds(cfg, flat: bool, variant: str, policy_steps: int, seed: int) -> float:
     torch.manual_seed(seed)
-    concurrent, fused = variant != "one loop after the other", variant == "fused_adam"
-    learn = learner(cfg, flat, concurrent, policy_steps, fused)
+    learn = learner(cfg, flat, variant != "one loop after the other", policy_steps)
     batch = batch_for(learn, cfg.experts[1], 1000, seed)
     t0 = time.perf_counter()
     learn.update(batch, [1.0])
@@ -71,8 +65,6 @@ def step_microseconds(cfg, flat: bool, variant: str, steps: int, seed: int) -> f
     ac, obs = learn.ac, batch_for(learn, cfg.experts[1], 1, seed)["obs"]
     if variant == "routed":
         ac._acting = lambda obs: None  # the distribution, and each network routing the row
-    elif variant == "numpy":
-        ac = ArrayPolicy(ac, np.random.default_rng(seed))
     for _ in range(50):
         ac.step(obs)
     t0 = time.perf_counter()
@@ -83,20 +75,20 @@ def step_microseconds(cfg, flat: bool, variant: str, steps: int, seed: int) -> f
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--config", default="configs/lift_slide.toml")
+    parser.add_argument("--config", default="")
     parser.add_argument("--repeats", type=int, default=8)
     parser.add_argument("--policy-steps", type=int, default=5)
     parser.add_argument("--steps", type=int, default=2000, help="rollout steps per timing")
     args = parser.parse_args()
     if args.repeats < 1 or args.policy_steps < 0 or args.steps < 1:
         parser.error("--repeats and --steps must be >= 1, --policy-steps >= 0")
-    cfg = TrainConfig.from_file(args.config)
+    cfg = TrainConfig.from_file(args.config) if args.config else TrainConfig()
     if cfg.policy == "flat":
         cfg = replace(cfg, policy="hierarchical")  # the phase networks' sizes and column
     torch.set_num_threads(1)
     variants = {  # each compared with the one before it
-        "update": ("one loop after the other", "concurrent", "fused_adam"),
-        "step": ("routed", "direct", "numpy"),
+        "update": ("one loop after the other", "concurrent"),
+        "step": ("routed", "direct"),
     }
     times: dict[tuple, list[float]] = {}
     for r in range(args.repeats):
@@ -107,7 +99,7 @@ def main() -> None:
             for variant in variants["step"]:
                 us = step_microseconds(cfg, flat, variant, args.steps, r)
                 times.setdefault(("step", flat, variant), []).append(us)
-    print(f"{args.config}, {args.repeats} interleaved repeats, medians (range):")
+    print(f"{args.config or 'the recipe'}, {args.repeats} interleaved repeats, medians (range):")
     for what, unit in (("update", "s"), ("step", "us")):
         for flat in (True, False):
             names = variants[what]

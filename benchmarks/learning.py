@@ -1,14 +1,14 @@
 """Learning benchmark: PPO and cPPO on PandaLift-v0 (cube) at the paper's budget, and SB3's PPO.
 
 Trains (or reuses) ``--out/<algo>-s<seed>`` for seeds F..F+N-1 (``--first-seed F``,
-0 by default; a config tuned on seeds 0-4 is judged on fresh ones, e.g. 100) with the paper's
-defaults (200 epochs x 1000 steps; the same runs as ``safegrasp compare``),
+0 by default; judge a setting on seeds it was not tuned on) with Lift's recipe, or
+``--config FILE`` (200 epochs x 1000 steps; the same runs as ``safegrasp compare``),
 then, if stable-baselines3 is installed (bench-only: ``pip install
 stable-baselines3``), SB3's PPO on the same env, budget and worker count.
 Prints per algorithm: final training success rate, AverageEpCost (last 10
 epochs, and over the whole run: with a limit that never binds, cPPO's multiplier
 decays to 0 halfway and the last epochs are PPO's, so the whole run is where the
-two differ; docs/results.md, session 25), CostRate, wall time and steps/s, the
+two differ), CostRate, wall time and steps/s, the
 evaluated success of the final mean policy from the paper's start (``--episodes``
 seeded episodes on the cube, as ``safegrasp eval``: the training success is not it
 when a start curriculum is on),
@@ -26,9 +26,8 @@ when only its speed is wanted).
                            as a row of the table: its flat MlpPolicy on the raw observation,
                            whatever the config's policy and normaliser)
     python benchmarks/learning.py --speed-only --sb3-steps 10000 --repeats 3
-        (the speed alone: SB3's PPO, ours with each ``vector`` (async, the default, and
-        workers; and workers with ``numpy_rollout``, then also ``ppo.fused_adam``, the
-        speed-ups that change the bits) and the envs without a learner, interleaved,
+        (the speed alone: SB3's PPO, ours with each ``vector`` (async and workers, the
+        default) and the envs without a learner, interleaved,
         medians; each learner timed
         from its first update's rollout, its envs made: SB3's ``learn()``, our epochs'
         ``Time``)
@@ -50,15 +49,24 @@ import numpy as np
 import torch
 
 from safegrasp.checkpoint import write_json
+from safegrasp.config import read_table
 from safegrasp.evaluate import load_policy, run_episodes
 from safegrasp.logger import read_csv
 from safegrasp.metrics import summarize
 from safegrasp.report.compare import ensure_run
+from safegrasp.sim import OBJECT_NAMES
 from safegrasp.train import TrainConfig, _make_vector, make_env, train
 
 
 def ours(
-    base: TrainConfig, algo: str, seed: int, steps: int, out: Path, episodes: int, retry: int
+    base: TrainConfig,
+    algo: str,
+    seed: int,
+    steps: int,
+    out: Path,
+    episodes: int,
+    retry: int,
+    objects: list[str],
 ) -> dict:
     cfg = replace(
         base,
@@ -67,12 +75,20 @@ def ours(
         epochs=steps // 1000,
         run_dir=str(out / f"{algo}-s{seed}"),
     )
-    ensure_run(cfg, ["cube"], episodes, eval_seed=10_000, progress=False)
+    ensure_run(cfg, objects, episodes, eval_seed=10_000, progress=False)
     rows = read_csv(cfg.path / "progress.csv")
     timing = read_csv(cfg.path / "timing.csv")
     last = rows[-10:]
+    # a recipe's every stage: Place's pick too (and the attempts a check turned down)
+    stages = [cfg.path / "pick", *sorted((cfg.path / "failed").glob("*"))]
     wall = float(sum(t["Time"] for t in timing))
-    cube = json.loads((cfg.path / "eval.json").read_text())["objects"]["cube"]
+    wall += sum(
+        float(sum(t["Time"] for t in read_csv(d / "timing.csv")))
+        for d in stages
+        if (d / "timing.csv").is_file()
+    )
+    evaluated = json.loads((cfg.path / "eval.json").read_text())["objects"]
+    cube = evaluated[cfg.object]
     extra = {}
     if retry:  # the same episodes with the stall retry; eval.json stays the run's own
         actor, trained = load_policy(cfg.path)
@@ -81,6 +97,8 @@ def ours(
         extra = {"eval_success_retry": m["success_rate"], "eval_cost_retry": m["mean_episode_cost"]}
     return {
         **extra,
+        "objects": {name: evaluated[name]["success_rate"] for name in objects},
+        "attempts": len([d for d in stages if d.parent.name == "failed"]) + 1,
         "eval_success": cube["success_rate"],
         "eval_cost": cube["mean_episode_cost"],
         "success": float(np.nanmean([r["SuccessRate"] for r in last])),
@@ -227,7 +245,16 @@ def main() -> None:
     )
     parser.add_argument("--repeats", type=int, default=3, help="speed measurement repeats")
     parser.add_argument("--episodes", type=int, default=40, help="evaluation episodes per run")
-    parser.add_argument("--config", default="", help="base TrainConfig file (default: paper's)")
+    parser.add_argument("--config", default="", help="base TrainConfig file (default: the recipe)")
+    parser.add_argument(
+        "--env", default="", help="the task's recipe (default: Lift's, or the config's)"
+    )
+    parser.add_argument(
+        "--objects",
+        nargs="+",
+        default=["cube"],
+        help="evaluation objects of every run ('all': the five); success per seed for each",
+    )
     parser.add_argument(
         "--policy",
         choices=("flat", "hierarchical"),
@@ -261,12 +288,14 @@ def main() -> None:
     )
     args = parser.parse_args()
     out = Path(args.out)
-    base = TrainConfig.from_file(args.config) if args.config else TrainConfig()
+    keys = read_table(Path(args.config)) if args.config else {}
+    base = TrainConfig.from_dict({**keys, "env": args.env} if args.env else keys)
     base = replace(base, policy=args.policy or base.policy, vector=args.vector or base.vector)
+    objects = list(OBJECT_NAMES) if "all" in args.objects else args.objects
     table = {}
     for algo in [] if args.speed_only else args.algos:
         table[algo] = [
-            ours(base, algo, s, args.steps, out, args.episodes, args.retry_stall)
+            ours(base, algo, s, args.steps, out, args.episodes, args.retry_stall, objects)
             for s in range(args.first_seed, args.first_seed + args.seeds)
         ]
     if args.sb3_learn and not args.speed_only:
@@ -276,7 +305,7 @@ def main() -> None:
         ]
     if table:
         print(
-            f"{base.env}, cube, {base.policy} policy, {args.steps} steps, "
+            f"{base.env}, {base.object}, {base.policy} policy, {args.steps} steps, "
             f"seeds {args.first_seed}..{args.first_seed + args.seeds - 1}, 2 envs\n"
         )
         print(
@@ -299,6 +328,13 @@ def main() -> None:
                 f"{ms('eval_cost', '.1f')} |"
             )
             print(f"|   per seed | eval success {pct(rs, 'eval_success')} |")
+            if "objects" in rs[0] and len(objects) > 1:
+                for name in objects:
+                    each = ", ".join(f"{r['objects'][name]:.0%}" for r in rs)
+                    pooled = np.mean([r["objects"][name] for r in rs])
+                    print(f"|   {name} | per seed {each}; mean {pooled:.1%} |")
+            if any(r.get("attempts", 1) > 1 for r in rs):
+                print(f"|   attempts | {', '.join(str(r.get('attempts', 1)) for r in rs)} |")
             if args.retry_stall and algo in args.algos:
                 print(
                     f"|   with --retry-stall {args.retry_stall} | eval success "
@@ -338,24 +374,14 @@ def env_alone(base: TrainConfig, seed: int, budget: int) -> float:
 
 def speed_ratio(base: TrainConfig, budget: int, repeats: int) -> dict | None:
     """SB3's PPO, ours (ppo) with each way of running the rollouts (``vector`` async, the
-    default, and workers, with and without the bit-changing speed-ups) and the envs
+    and workers, the default) and the envs
     alone (:func:`env_alone`) on ``budget`` steps each, interleaved ``repeats`` times
     (seed r in repeat r), rollouts and updates; prints and returns the medians, the
     median ratios ours / SB3, and each one's fraction of the envs-alone speed. None
     without stable-baselines3."""
     import tempfile
 
-    plain, fused = replace(base.ppo, fused_adam=False), replace(base.ppo, fused_adam=True)
-    modes = {  # our runner's ways, by the options that set them
-        "async": {"vector": "async", "numpy_rollout": False, "ppo": plain},
-        "workers": {"vector": "workers", "numpy_rollout": False, "ppo": plain},
-        "workers, numpy_rollout": {"vector": "workers", "numpy_rollout": True, "ppo": plain},
-        "workers, numpy_rollout, fused_adam": {
-            "vector": "workers",
-            "numpy_rollout": True,
-            "ppo": fused,
-        },
-    }
+    modes = {"async": {"vector": "async"}, "workers": {"vector": "workers"}}
     theirs, bare = [], []
     mine: dict[str, list[float]] = {m: [] for m in modes}
     for r in range(repeats):

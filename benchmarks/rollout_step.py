@@ -8,7 +8,7 @@ one segment to warm up; each part is timed around its call. Printed: the
 median over ``--repeats`` of each part's microseconds per step, and its share.
 Timers add a little to each step, so the parts' sum is a bound on the loop.
 
-    python benchmarks/rollout_step.py [--config configs/lift_slide.toml] [--epochs 4] [--repeats 3]
+    python benchmarks/rollout_step.py [--config FILE] [--epochs 4] [--repeats 3]
 """
 
 from __future__ import annotations
@@ -69,18 +69,20 @@ def one_repeat(cfg: TrainConfig, epochs: int, seed: int) -> dict[str, float]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--config", default="configs/lift_slide.toml")
+    parser.add_argument("--config", default="")
     parser.add_argument("--epochs", type=int, default=4)
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()
     if args.epochs < 1 or args.repeats < 1:
         parser.error("--epochs and --repeats must be >= 1")
-    cfg = TrainConfig.from_file(args.config)
+    cfg = TrainConfig.from_file(args.config) if args.config else TrainConfig()
     torch.set_num_threads(1)
     runs = [one_repeat(cfg, args.epochs, r) for r in range(args.repeats)]
     parts = {key: statistics.median(run[key] for run in runs) for key in runs[0]}
     total = sum(parts.values())
-    print(f"{args.config}, {cfg.policy} policy, one worker, medians of {args.repeats}:")
+    print(
+        f"{args.config or 'the recipe'}, {cfg.policy} policy, one worker, medians of {args.repeats}:"
+    )
     for key, us in parts.items():
         print(f"  {key:12s} {us:7.0f} us per step  {us / total:5.0%}")
     print(f"  {'all':12s} {total:7.0f} us per step")

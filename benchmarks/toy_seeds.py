@@ -6,11 +6,10 @@ after the warm-up, then the spread over seeds, against the test's bounds (0.6-1.
 the limit for cPPO, above 2.5x for PPO)::
 
     python benchmarks/toy_seeds.py --algo cppo --seeds 40 --epochs 60
-    python benchmarks/toy_seeds.py --algo cppo --seeds 12 --epochs 60 --speed-ups
     python benchmarks/toy_seeds.py --algo cppo --seeds 12 --epochs 60 --indicator-cost
 
 ``--indicator-cost`` trains on the toy's first cost (1 whenever a > 0), whose
-multiplier cycles (docs/results.md, session 25). Runs go to ``--out`` (a temporary
+multiplier cycles (docs/results.md). Runs go to ``--out`` (a temporary
 directory by default).
 """
 
@@ -47,7 +46,6 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=12, help="seeds 0..N-1")
     parser.add_argument("--epochs", type=int, default=60)
     parser.add_argument("--warmup", type=int, default=10, help="epochs left out of the mean")
-    parser.add_argument("--speed-ups", action="store_true", help="numpy_rollout and fused_adam")
     parser.add_argument("--indicator-cost", action="store_true")
     parser.add_argument("--out", default=None)
     args = parser.parse_args()
@@ -59,7 +57,7 @@ def main() -> None:
     for seed in range(args.seeds):
         run = out / f"s{seed}"
         train(
-            test_learning.toy_config(args.algo, run, args.epochs, seed, speed_ups=args.speed_ups),
+            test_learning.toy_config(args.algo, run, args.epochs, seed),
             progress=False,
         )
         means.append(test_learning.mean_cost(run, args.warmup))

@@ -2,25 +2,15 @@
 
 from __future__ import annotations
 
+import json
 import sys
 import warnings
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Annotated
 
 import tyro
 
 OBJECTS_HELP = "object names (cube tea_box teacup soap remote) or 'all'"
-
-CENTRE_HELP = (
-    "Centre only the observation normaliser's entries that never varied in training "
-    "(std < 1e-3; with the full observation, the training object's sizes), so that another "
-    "object's sizes reach the policy as a few centimetres, not hundreds of standard "
-    "deviations: a normalised run's zero-shot transfer needs it (docs/results.md, session 23). "
-    "Off: the normaliser as saved."
-)
-
-CentreConstant = Annotated[bool, tyro.conf.arg(help=CENTRE_HELP)]
 
 
 def _objects(names: tuple[str, ...]) -> list[str]:
@@ -31,7 +21,8 @@ def _objects(names: tuple[str, ...]) -> list[str]:
 
 @dataclass
 class Demo:
-    """The main job: train cPPO (paper defaults) on the cube, evaluate on all objects, report, GIF."""
+    """The main job: train Lift's recipe (cPPO) on the cube, evaluate on all five objects,
+    write the report and a GIF."""
 
     out: str = "runs/demo"
     """Directory of the demo's run and report."""
@@ -40,9 +31,8 @@ class Demo:
     episodes: int = 40
     """Evaluation episodes per object."""
     config: str = ""
-    """A TrainConfig file to train with instead of the paper's defaults (its epochs
-    give way to ``--epochs``), e.g. configs/lift_curriculum.toml."""
-    centre_constant: CentreConstant = False
+    """A TrainConfig file to train with instead of the recipe (its epochs give way to
+    ``--epochs``), e.g. configs/paper.toml."""
 
     def run(self) -> None:
         from safegrasp.render import record, save_video
@@ -59,12 +49,9 @@ class Demo:
             objects=_objects(()),
             episodes=self.episodes,
             base=base,
-            centre_constant=self.centre_constant,
         )
         run_dir = Path(self.out) / "cppo-s0"
-        frames, summary = record(
-            run_dir, "teacup", episodes=1, seed=0, centre_constant=self.centre_constant
-        )
+        frames, summary = record(run_dir, "teacup", episodes=1, seed=0)
         gif = save_video(frames, run_dir / "teacup.gif")
         print(
             f"run:    {run_dir}\neval:   {run_dir / 'eval.md'}\nreport: {report} "
@@ -89,8 +76,7 @@ class Eval:
     """Sample actions instead of acting on the policy's mean."""
     retry_stall: int | None = None
     """The coordinator's retry of a stalled approach for this evaluation (steps, 0 off;
-    ``EnvConfig.retry_stall``); default: as the run was trained."""
-    centre_constant: CentreConstant = False
+    ``EnvConfig.retry_stall``); default: the run's own, else ``DEPLOY_RETRY_STALL`` (15)."""
 
     def run(self) -> None:
         from safegrasp.evaluate import evaluate
@@ -102,7 +88,6 @@ class Eval:
             self.seed,
             self.stochastic,
             self.retry_stall,
-            self.centre_constant,
         )
         print((Path(self.run_dir) / "eval.md").read_text())
 
@@ -123,7 +108,6 @@ class Compare:
     """Evaluation objects."""
     episodes: int = 40
     """Evaluation episodes per object."""
-    centre_constant: CentreConstant = False
 
     def run(self) -> None:
         from safegrasp.report.compare import compare
@@ -135,7 +119,6 @@ class Compare:
             Path(self.out),
             _objects(self.objects),
             self.episodes,
-            centre_constant=self.centre_constant,
         )
         print(report.read_text())
         print(f"written: {report} and {report.with_suffix('.html')}")
@@ -161,7 +144,6 @@ class Render:
     """Environment without a run."""
     stochastic: bool = False
     """A run's policy samples its actions (seeded) instead of acting on its mean."""
-    centre_constant: CentreConstant = False
 
     def run(self) -> None:
         from safegrasp.render import record, save_video
@@ -174,7 +156,6 @@ class Render:
             self.policy,
             self.env,
             stochastic=self.stochastic,
-            centre_constant=self.centre_constant,
         )
         print(f"{save_video(frames, Path(self.out))}: {len(frames)} frames; {summary}")
 
@@ -245,7 +226,9 @@ class Report:
 
 def _train(argv: list[str]) -> None:
     """``safegrasp train [--config FILE] [--resume RUN_DIR] [config fields...]``."""
-    from safegrasp.train import TrainConfig, load_config, train
+    from safegrasp.config import read_table
+    from safegrasp.stages import STAGES_FILE, run
+    from safegrasp.train import TrainConfig, load_config
 
     argv = list(argv)
     resume = _pop_option(argv, "--resume")
@@ -253,20 +236,37 @@ def _train(argv: list[str]) -> None:
     if resume:
         if argv:
             raise SystemExit(f"--resume continues the saved config; drop the other options {argv}")
-        cfg = load_config(Path(resume))
-        cfg = replace(cfg, run_dir=str(resume))
-        train(cfg, resume=True)
+        record = Path(resume) / STAGES_FILE
+        if record.is_file():
+            cfg = TrainConfig.from_dict(json.loads(record.read_text())["config"])
+        else:
+            cfg = load_config(Path(resume))
+        run(replace(cfg, run_dir=str(resume)), resume=True)
         return
-    default = TrainConfig.from_file(config_file) if config_file else TrainConfig()
+    # The defaults: the recipe of the task (--env, or the file's env), the file's keys on it.
+    keys = read_table(Path(config_file)) if config_file else {}
+    env = _peek_option(argv, "--env")
+    default = TrainConfig.from_dict({**keys, "env": env} if env else keys)
     cfg = tyro.cli(
         TrainConfig,
         default=default,
         args=argv,
         prog="safegrasp train",
-        description="Train ppo, cppo or pid; --config FILE and --resume RUN_DIR too.",
+        description="Train a task's recipe (Lift's by default; --env picks the task's), "
+        "with --config FILE (a TOML or JSON file of these fields) and --resume RUN_DIR too.",
     )
     print(f"training {cfg.algo} on {cfg.env} ({cfg.object}), seed {cfg.seed} -> {cfg.path}")
-    train(cfg)
+    run(cfg)
+
+
+def _peek_option(argv: list[str], name: str) -> str:
+    """The value of ``name VALUE`` (or ``name=VALUE``) in ``argv``, left in place."""
+    for i, arg in enumerate(argv):
+        if arg == name and i + 1 < len(argv):
+            return argv[i + 1]
+        if arg.startswith(name + "="):
+            return arg.split("=", 1)[1]
+    return ""
 
 
 def _pop_option(argv: list[str], name: str) -> str:
@@ -309,7 +309,7 @@ def _main(argv: list[str] | None) -> None:
             COMMANDS[argv[0]](argv[1:])
         except KeyboardInterrupt:
             raise SystemExit(130) from None
-        except (ValueError, FileNotFoundError) as exc:
+        except (ValueError, FileNotFoundError, RuntimeError) as exc:
             raise SystemExit(f"safegrasp {argv[0]}: error: {exc}") from None
         return
     if not argv or argv[0] in ("-h", "--help"):

@@ -1,15 +1,24 @@
 """The configuration of one training run (``TrainConfig``) and its run directory's files.
 
+The defaults are the recipe that learns Lift (:func:`recipe` gives each task's):
+constrained PPO with one network per phase of the coordinator, the full observation,
+normalised, 100-step episodes, a start curriculum, and the env's guarded descent
+and auto-close. ``configs/paper.toml`` holds the paper's literal setting.
+
 Validated when built (a wrong value names the field and what is allowed), saved
 as ``config.json`` in the run directory and in every checkpoint, and read back
-from JSON or TOML (``safegrasp train --config FILE``).
+from JSON or TOML (``safegrasp train --config FILE``; a TOML file may start from
+another with ``base = "other.toml"``).
 """
 
 from __future__ import annotations
 
 import json
-from dataclasses import asdict, dataclass, field, fields
+import tomllib
+from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
+
+import tyro
 
 from safegrasp.algos import ALGOS, PPOConfig, RunningNormalizer
 from safegrasp.envs.config import START_OPTIONS, RewardConfig
@@ -21,199 +30,133 @@ CHECKPOINT = "checkpoint.pt"
 FINAL = "final.pt"
 POLICIES = ("flat", "hierarchical")
 VECTORS = ("async", "sync", "workers")
-CONSTRAIN = ("all", "layout")
+CURRICULUM = tuple(name.removeprefix("start_") for name in START_OPTIONS)
+"""The kinds of start a training curriculum can draw (``EnvConfig.start_<kind>``)."""
+
+LIFT_REWARD = RewardConfig(
+    low_approach=0.0, precision=1.0, precision_scale=0.05, task_precision=1.0
+)
+"""The recipe's reward weights: the plain distance without the funnel (its
+``low_approach`` 0), a wider precision term, and the lift's near-goal term."""
+RECIPE_PPO = PPOConfig(log_std_init=-1.0)
+"""The paper's hyperparameters with a smaller initial action noise (std 0.37)."""
+
+StageOnly = tyro.conf.Suppress
+"""A field that the recipes' stages set (Place's pick, skill reuse): a key of config
+files, not a flag of ``safegrasp train``."""
 
 
 @dataclass(frozen=True)
 class TrainConfig:
-    """One training run."""
+    """One training run; the defaults are Lift's recipe."""
 
     algo: str = "cppo"
     """ppo, cppo (PPO-Lagrangian, the paper's cPPO) or pid (PID-Lagrangian)."""
     env: str = "safegrasp/PandaLift-v0"
-    """Gymnasium id; any env that puts a cost in info["cost"] trains."""
+    """Gymnasium id; any env that puts a cost in info["cost"] trains. A safegrasp id
+    starts from that task's recipe (:func:`recipe`)."""
     object: str = "cube"
     """Training object (safegrasp envs only)."""
-    obs_mode: str = "paper"
+    obs_mode: str = "full"
     """paper (8-dim) or full (safegrasp envs only)."""
     seed: int = 0
     """Seeds the networks, the action noise and every environment reset."""
     epochs: int = 200
-    """Epochs of training (paper: 200)."""
+    """Epochs of training (paper: 200); each stage of a recipe gets at most this many."""
     steps_per_epoch: int = 1000
     """Environment steps per epoch over all envs (paper: 1000)."""
-    max_ep_len: int = 500
+    max_ep_len: int = 100
     """Episode cap, steps (paper: 500)."""
     num_envs: int = 2
     """Parallel environments (one per core here); must divide steps_per_epoch."""
-    vector: str = "async"
-    """async (one worker process per env, stepped in lockstep), sync (all in this
-    process) or workers (each worker process runs its env's share of the epoch with a
-    copy of the policy: 1.2-1.4x as fast on 2 cores, a 200k-step lift_slide run in
-    4.6-4.7 min; a different run from the other two, see ``safegrasp.rollout``)."""
+    vector: str = "workers"
+    """workers (each worker process runs its env's share of the epoch with a copy of the
+    policy), async (one worker process per env, stepped in lockstep) or sync (all in
+    this process); see ``safegrasp.rollout``."""
     run_dir: str = ""
     """Output directory; empty means runs/<algo>-<object>-s<seed>."""
     grasp_mechanics: tuple[str, ...] = PROCESSES
     """Grasp Mechanics processes switched on (safegrasp envs only)."""
-    ppo: PPOConfig = field(default_factory=PPOConfig)
-    """Learner hyperparameters (paper defaults)."""
+    ppo: PPOConfig = field(default_factory=lambda: RECIPE_PPO)
+    """Learner hyperparameters."""
     tensorboard: bool = True
     """Also write TensorBoard events under run_dir/tb."""
     torch_threads: int = 0
     """Threads for torch's ops in each of the update's loops; 0: the cores the env workers
-    leave (``async``), or all of them (``sync``, ``workers``: the envs wait during the
-    update), halved with ``concurrent_update``; sweeps set it."""
-    concurrent_update: bool = True
-    """Fit the two critics each in a thread of its own while the policy takes its steps:
-    the same update to the bit in 0.7-0.8 of the time (``safegrasp.algos.ppo``). Off
-    (with ``torch_threads`` 2) reproduces a ``workers`` run trained before session 21
-    to the digit; the update's threads change its rounding (docs/results.md, session 21)."""
-    numpy_rollout: bool = False
-    """Run the rollouts' networks in numpy (:class:`~safegrasp.algos.networks.ArrayPolicy`):
-    a step of the policy in 0.3-0.4 of torch's time, but not the same bits, so a
-    different run from one without it (docs/results.md, session 24). Off: every run before
-    session 24 reproduces."""
-    normalize_obs: bool = False
-    """Normalise observations with running statistics (kept in the checkpoint); the paper does not."""
-    policy: str = "flat"
+    leave (``async``), or all of them (``sync``, ``workers``), halved for the update's
+    two concurrent loops; sweeps set it."""
+    normalize_obs: bool = True
+    """Normalise observations with running statistics (kept in the checkpoint); the paper
+    does not. Entries that never varied in training (the training object's sizes) are
+    only centred when the policy acts after training (``safegrasp.algos.normalizer``)."""
+    policy: str = "hierarchical"
     """flat (one network) or hierarchical (one network per phase, chosen by the
     coordinator's phase; each phase rewarded by its own terms; needs obs_mode full)."""
-    phase_groups: tuple[int, ...] = ()
-    """Hierarchical policies: the network of each of the task's phases, in order, e.g.
-    ``(0, 0, 1)`` on Lift: the approach and the grasp share one network (which sees the
-    phase in its input), the lift has its own. Empty: one network per phase. Phases
-    rewarded by their own terms either way; a shared network has no hand-over at
-    the phases' boundary for two networks to take turns at. ``(0, 0, 1)`` measured
-    no better on fresh seeds (docs/results.md, session 18)."""
-    reward: RewardConfig = field(default_factory=RewardConfig)
+    reward: RewardConfig = field(default_factory=lambda: LIFT_REWARD)
     """Reward weights of the safegrasp envs (``--reward.precision-scale 0.05``, ...)."""
-    guard_descent: float = 0.0
+    guard_descent: float = 0.02
     """The env's guarded descent (``EnvConfig.guard_descent``, m; in training and
     evaluation alike, as it is part of the env): 0, the paper's, is off."""
-    guard_slide: float = 0.0
-    """The guard's slide toward the grasp point (``EnvConfig.guard_slide``, m; in
-    training and evaluation alike): 0 is off."""
-    align_grasp: float = 0.0
-    """The env's final alignment onto the grasp point (``EnvConfig.align_grasp``, m; in
-    training and evaluation alike): 0 is off."""
-    auto_close: bool = False
-    """The env's adaptive gripper closes by itself in the grasp phase once the grasp point
-    lies between the fingers (``GripConfig.auto_close``; in training and evaluation
-    alike): False, the policy's command decides."""
-    grasp_exit: float = 0.0
-    """The env's hysteresis at the grasp phase's edge (``EnvConfig.grasp_exit``, m; in
-    training and evaluation alike): 0, one boundary at 3 cm."""
-    release_steps: int = 2
-    """The env's adaptive gripper: consecutive "open" commands that stop a closing grip
-    (``GripConfig.release_steps``; in training and evaluation alike); 2, as before."""
+    guard_slide: float = 0.05
+    """The guard's slide toward the grasp point (``EnvConfig.guard_slide``, m): 0 is off."""
+    auto_close: bool = True
+    """The adaptive gripper closes by itself in the grasp phase once the grasp point lies
+    between the fingers (``GripConfig.auto_close``): False, the policy's command decides."""
     retry_stall: int = 0
-    """The env's retry of a stalled approach (``EnvConfig.retry_stall``, steps; in
-    training and evaluation alike): 0, the paper's, is off."""
+    """The coordinator's retry of a stalled approach (``EnvConfig.retry_stall``, steps):
+    0, the paper's, is off. ``safegrasp eval --retry-stall`` sets it for an evaluation."""
     hold_drift: float = 0.0
-    """The env's grip validation, once validated: how far (m) the object may move in the
-    hand before the grip counts as lost (``ValidationConfig.hold_drift``; in training and
-    evaluation alike); 0, the paper's reading: one step's 4 mm slip ends the grip."""
-    joint_speed_limits: bool = False
+    """Grip validation, once validated: how far (m) the object may move in the hand
+    before the grip counts as lost (``ValidationConfig.hold_drift``); 0, the paper's
+    reading: one step's 4 mm slip ends the grip."""
+    joint_speed_limits: bool = True
     """The arm's joints held to the real Panda's speed limits (``PandaConfig.
-    joint_speed_limits``; in training and evaluation alike). Off, as before."""
-    release_zone: str = "goal"
-    """Place: where the hierarchy's release phase begins (``EnvConfig.release_zone``:
-    ``goal``, within 3 cm of the shelf's centre, or ``shelf``, anywhere over it)."""
-    goal_after_grip: bool = False
-    """The env's ``EnvConfig.goal_after_grip``: the goal offsets read 0 until the grip is
-    validated (in training and evaluation alike)."""
-    layout: str = ""
-    """The scene (``safegrasp.envs.config.LAYOUTS``: ``lift`` or ``place``); empty: the
-    task's own. ``--layout place`` on Lift learns Place's pick, for reuse."""
-    start_near: float = 0.0
-    """Training envs only: probability of starting an episode with the gripper just
-    above the object (``EnvConfig.start_near``); evaluation always starts at the
-    layout's start. 0: the paper's single start."""
-    start_holding: float = 0.0
-    """Training envs only: probability of starting with the object already held
-    (``EnvConfig.start_holding``; the lift of Lift, the carry and release of Place
-    get data)."""
-    start_shelf: float = 0.0
-    """Training envs only, Place: probability of starting with the object held just
-    above the cabinet's shelf (``EnvConfig.start_shelf``; the release gets data)."""
-    start_route: float = 0.0
-    """Training envs only, Place: probability of starting with the object held beside
-    the cabinet, past the obstacle (``EnvConfig.start_route``; the carry's last part)."""
-    start_air: float = 0.0
-    """Training envs only, Place: probability of starting with the object held anywhere
-    in the air above the obstacle (``EnvConfig.start_air``; the carry's exploring starts)."""
-    start_over: float = 0.0
-    """Training envs only: probability of starting with the open gripper anywhere between
-    the layout's start and the object, above the obstacle (``EnvConfig.start_over``; the
-    approach's exploring starts)."""
-    start_near_end: float | None = None
-    """If set, ``start_near`` changes linearly over the epochs from ``start_near`` (first
-    epoch) to this (last epoch): a curriculum that ends at the evaluation's start."""
-    init_from: str = ""
-    """Skill reuse, hierarchical policies: a run directory (e.g. of Lift) whose networks
-    of the phases both tasks have (approach, grasp, ...; a flat run's one network for
-    each of them) and observation normaliser start this run's; those phases then
-    train on as the others do (see ``freeze_reused``). Empty: every network starts fresh."""
-    freeze_reused: bool = False
-    """With ``init_from``: the reused phases' policies stay as that run learned them
-    (the update leaves them; their critics still learn), and their observations are
-    scaled by that run's normaliser, never updated, so they act on the inputs they
-    were trained on (``RunningNormalizer.fix_rows``); the other phases' statistics
-    run on. Only the phases the source task lacks (Place's carry and release) learn
-    their policies."""
+    joint_speed_limits``)."""
+    curriculum: dict[str, float] = field(default_factory=lambda: {"near": 0.4, "holding": 0.2})
+    """Training envs only: the probability of each kind of start (``--curriculum near 0.4
+    holding 0.2``; kinds: near, holding, route, air; see ``safegrasp.envs.starts``); the
+    rest start at the layout's start, as evaluation always does."""
     demos: int = 0
-    """Behaviour cloning first (ours; 0, the paper's, is off): episodes of the scripted
-    controller, run in the training envs, whose actions the policy's mean is fitted to
-    before the first epoch (:mod:`safegrasp.demos`; safegrasp envs, obs_mode full). Their
-    steps and cost count as the run's."""
-    demo_noise: float = 0.2
-    """Noise (std, action units) on the actions the demonstrations execute; the labels are
-    the controller's noise-free actions."""
-    demo_iters: int = 2000
-    """Full-batch Adam steps of the behaviour cloning."""
-    demo_weight: float = 0.0
-    """Weight of the demonstrations' squared error in every later policy update (0: the
-    cloning only starts the policy); it is multiplied by ``demo_decay`` each epoch."""
-    demo_decay: float = 1.0
-    """Per-epoch factor on ``demo_weight`` (1: constant; DAPG's 0.95 fades it out)."""
-    critic_warmup: int = 0
-    """Epochs at the start in which only the critics (and the multiplier) learn, the policy
-    left as it is (with ``demos``: as cloned)."""
-    constrain: str = "all"
-    """Which training episodes' costs the multiplier constrains (their mean is J_c):
-    "all" (the reference's: every finished episode), or "layout": only those from the
-    layout's start (the paper's initial state, the one evaluation uses). With start
-    curricula most episodes start near or holding the object at almost no cost, so
-    "all" averages a costly approach down below the limit. Either way every episode
-    trains the policy and both critics. At Lift's limit of 25 "layout" changed nothing:
-    that cost too stays under it (docs/results.md, session 18)."""
+    """Behaviour cloning first (0: off): episodes of the scripted controller, run in the
+    training envs, whose actions the policy's mean is fitted to before the first epoch;
+    then ``CRITIC_WARMUP`` epochs train only the critics, and every later policy update
+    also descends the squared error to the demonstrated actions, weighted
+    ``DEMO_WEIGHT`` (:mod:`safegrasp.demos`; safegrasp envs, obs_mode full). Their steps
+    and cost count as the run's."""
+    layout: StageOnly[str] = ""
+    """The scene (``safegrasp.envs.config.LAYOUTS``: ``lift`` or ``place``); empty: the
+    task's own. Place's recipe learns its pick as Lift in Place's scene."""
+    goal_after_grip: StageOnly[bool] = False
+    """The env's ``EnvConfig.goal_after_grip``: the goal offsets read 0 until the grip is
+    validated, so a pick learned under one goal works under another."""
+    init_from: StageOnly[str] = ""
+    """Skill reuse, hierarchical policies: a run directory whose networks of the phases
+    both tasks have (approach, grasp, ...) and observation normaliser start this run's.
+    Empty: every network starts fresh (Place's recipe sets it to its pick)."""
+    freeze_reused: StageOnly[bool] = False
+    """With ``init_from``: the reused phases' policies stay as that run learned them
+    (their critics still learn), and their observations are scaled by that run's
+    normaliser, never updated (``RunningNormalizer.fix_rows``)."""
 
     def __post_init__(self) -> None:
         if self.algo not in ALGOS:
             raise ValueError(f"unknown algorithm {self.algo!r}; choose one of {list(ALGOS)}")
         ValidationConfig(hold_drift=self.hold_drift)  # refuses a bad value now, not at make
-        if self.constrain not in CONSTRAIN:
-            raise ValueError(f"constrain={self.constrain!r}; allowed: {list(CONSTRAIN)}")
         if self.vector not in VECTORS:
             raise ValueError(f"vector={self.vector!r}; allowed: {', '.join(map(repr, VECTORS))}")
-        if not isinstance(self.numpy_rollout, bool):
-            raise ValueError(f"numpy_rollout={self.numpy_rollout!r} must be true or false")
         if not (isinstance(self.torch_threads, int) and self.torch_threads >= 0):
             raise ValueError(f"torch_threads={self.torch_threads!r} must be an integer >= 0")
-        for name in ("demos", "critic_warmup"):
-            if not (isinstance(getattr(self, name), int) and getattr(self, name) >= 0):
-                raise ValueError(f"{name}={getattr(self, name)!r} must be an integer >= 0")
-        for name in ("demo_noise", "demo_weight"):
-            if not getattr(self, name) >= 0:
-                raise ValueError(f"{name}={getattr(self, name)!r} must be >= 0")
-        if not 0 <= self.demo_decay <= 1:
-            raise ValueError(f"demo_decay={self.demo_decay!r} must be in [0, 1]")
+        if not (isinstance(self.demos, int) and self.demos >= 0):
+            raise ValueError(f"demos={self.demos!r} must be an integer >= 0")
+        bad = sorted(set(self.curriculum) - set(CURRICULUM))
+        if bad:
+            raise ValueError(f"unknown curriculum start(s) {bad}; choose from {list(CURRICULUM)}")
         if self.demos and not (self.env.startswith("safegrasp/") and self.obs_mode == "full"):
             raise ValueError(
                 f"demos={self.demos} needs a safegrasp env with obs_mode='full' (the scripted "
                 f"controller reads it); got env={self.env!r}, obs_mode={self.obs_mode!r}"
             )
-        for name in ("epochs", "steps_per_epoch", "max_ep_len", "num_envs", "demo_iters"):
+        for name in ("epochs", "steps_per_epoch", "max_ep_len", "num_envs"):
             if not (isinstance(getattr(self, name), int) and getattr(self, name) >= 1):
                 raise ValueError(f"{name}={getattr(self, name)!r} must be an integer >= 1")
         if self.steps_per_epoch % self.num_envs:
@@ -229,8 +172,6 @@ class TrainConfig:
                 f"policy='hierarchical' needs a safegrasp env with obs_mode='full' (the phase "
                 f"is in the full observation); got env={self.env!r}, obs_mode={self.obs_mode!r}"
             )
-        if self.phase_groups:
-            self._check_phase_groups()
         if self.init_from and self.policy != "hierarchical":
             raise ValueError(
                 f"init_from={self.init_from!r} reuses phase networks: it needs "
@@ -243,26 +184,6 @@ class TrainConfig:
 
             # validates object, obs_mode and the options now
             EnvConfig.from_kwargs(task=task_of(self.env), **self.env_options(), **self.starts())
-            if self.start_near_end is not None:
-                end = {**self.starts(), "start_near": self.start_near_end}
-                EnvConfig.from_kwargs(task=task_of(self.env), **end)
-
-    def _check_phase_groups(self) -> None:
-        from safegrasp.envs import task_of
-        from safegrasp.envs.phases import TASK_PHASES
-
-        groups, phases = list(self.phase_groups), TASK_PHASES[task_of(self.env)]
-        if self.policy != "hierarchical" or self.init_from:
-            raise ValueError(
-                f"phase_groups={groups!r} groups a hierarchical policy's phases: it needs "
-                f"policy='hierarchical' and no init_from (got {self.policy!r}, "
-                f"init_from={self.init_from!r})"
-            )
-        if len(groups) != len(phases) or sorted(set(groups)) != list(range(max(groups) + 1)):
-            raise ValueError(
-                f"phase_groups={groups!r} must give each of the phases {list(phases)} a "
-                f"network, numbered 0, 1, ... without gaps"
-            )
 
     def env_options(self) -> dict:
         """The safegrasp env options (``EnvConfig`` fields) of this run, but the start
@@ -277,42 +198,33 @@ class TrainConfig:
             "grasp_mechanics": tuple(self.grasp_mechanics),
             "guard_descent": self.guard_descent,
             "guard_slide": self.guard_slide,
-            "align_grasp": self.align_grasp,
             "retry_stall": self.retry_stall,
             "validation": ValidationConfig(hold_drift=self.hold_drift),
-            "grasp_exit": self.grasp_exit,
-            "grip": GripConfig(auto_close=self.auto_close, release_steps=self.release_steps),
+            "grip": GripConfig(auto_close=self.auto_close),
             "panda": PandaConfig(joint_speed_limits=self.joint_speed_limits),
-            "release_zone": self.release_zone,
             "goal_after_grip": self.goal_after_grip,
             **({"layout": LAYOUTS[self.layout]} if self.layout else {}),
         }
 
     def starts(self) -> dict[str, float]:
-        """The training envs' start curricula (``EnvConfig.start_*``) at the first epoch."""
-        return {name: getattr(self, name) for name in START_OPTIONS}
-
-    def start_near_at(self, epoch: int) -> float:
-        """The training envs' ``start_near`` in ``epoch`` (0-based)."""
-        if self.start_near_end is None:
-            return self.start_near
-        frac = epoch / max(1, self.epochs - 1)
-        return self.start_near + (self.start_near_end - self.start_near) * frac
+        """The training envs' start curricula (``EnvConfig.start_*``)."""
+        return {
+            name: float(self.curriculum.get(name.removeprefix("start_"), 0.0))
+            for name in START_OPTIONS
+        }
 
     @property
     def experts(self) -> tuple[int, int, tuple[int, ...]]:
         """(networks, observation column that selects one, each phase's network): (1,
-        -1, ()) for a flat policy, (phases of the task or of ``phase_groups``, the phase
-        entry, ``phase_groups``) for a hierarchical one."""
+        -1, ()) for a flat policy, (the task's phases, the phase entry, ()) for a
+        hierarchical one."""
         if self.policy == "flat":
             return 1, -1, ()
         from safegrasp.envs import task_of
         from safegrasp.envs.observation import index
         from safegrasp.envs.phases import TASK_PHASES
 
-        groups = tuple(self.phase_groups)
-        count = max(groups) + 1 if groups else len(TASK_PHASES[task_of(self.env)])
-        return count, index("full")["phase"], groups
+        return len(TASK_PHASES[task_of(self.env)]), index("full")["phase"], ()
 
     def normalizer(self, obs_dim: int) -> RunningNormalizer | None:
         """The run's observation normaliser (the expert-selecting entry passes through)."""
@@ -329,43 +241,101 @@ class TrainConfig:
         return json.loads(json.dumps(asdict(self)))
 
     @classmethod
-    def from_dict(cls, data: dict) -> TrainConfig:
-        """Rebuild from ``to_dict`` output; unknown keys are an error naming them."""
+    def from_dict(cls, data: dict, default: TrainConfig | None = None) -> TrainConfig:
+        """Build from ``to_dict`` output or a config file's table, on top of ``default``
+        (the recipe of the file's env if not given): a nested table (``ppo``,
+        ``reward``) changes only the keys it names. An unknown key is an error naming it."""
+        data = dict(data)
+        default = default or recipe(data.get("env", cls.env))
         known = {f.name for f in fields(cls)}
         unknown = sorted(set(data) - known)
         if unknown:
             raise ValueError(f"unknown training option(s) {unknown}; valid: {sorted(known)}")
-        data = dict(data)
-        if "ppo" in data:
-            ppo_known = {f.name for f in fields(PPOConfig)}
-            bad = sorted(set(data["ppo"]) - ppo_known)
-            if bad:
-                raise ValueError(f"unknown ppo option(s) {bad}; valid: {sorted(ppo_known)}")
-            ppo = dict(data["ppo"])
-            for name in ("hidden_sizes", "log_std_init_dims"):
-                if name in ppo:
-                    ppo[name] = tuple(ppo[name])
-            data["ppo"] = PPOConfig(**ppo)
-        for name in ("grasp_mechanics", "phase_groups"):
+        for name, kind in (("ppo", PPOConfig), ("reward", RewardConfig)):
             if name in data:
-                data[name] = tuple(data[name])
-        if "reward" in data:
-            reward_known = {f.name for f in fields(RewardConfig)}
-            bad = sorted(set(data["reward"]) - reward_known)
-            if bad:
-                raise ValueError(f"unknown reward option(s) {bad}; valid: {sorted(reward_known)}")
-            data["reward"] = RewardConfig(**data["reward"])
-        return cls(**data)
+                table = dict(data[name])
+                valid = {f.name for f in fields(kind)}
+                bad = sorted(set(table) - valid)
+                if bad:
+                    raise ValueError(f"unknown {name} option(s) {bad}; valid: {sorted(valid)}")
+                for key in ("hidden_sizes", "pid_gains"):
+                    if key in table:
+                        table[key] = tuple(table[key])
+                data[name] = replace(getattr(default, name), **table)
+        if "grasp_mechanics" in data:
+            data["grasp_mechanics"] = tuple(data["grasp_mechanics"])
+        return replace(default, **data)
 
     @classmethod
     def from_file(cls, path: str | Path) -> TrainConfig:
-        """Read a JSON (``.json``) or TOML file of config fields (``[ppo]`` as a table)."""
-        path = Path(path)
-        if not path.is_file():
-            raise ValueError(f"config file {path} does not exist")
-        text = path.read_text()
-        if path.suffix == ".toml":
-            import tomllib
+        """Read a JSON (``.json``) or TOML file of config fields (``[ppo]`` as a table).
+        A TOML file's ``base = "FILE"`` (relative to it) is read first and this file's
+        keys change it; tables merge key by key."""
+        return cls.from_dict(read_table(Path(path)))
 
-            return cls.from_dict(tomllib.loads(text))
-        return cls.from_dict(json.loads(text))
+
+def read_table(path: Path, seen: tuple[Path, ...] = ()) -> dict:
+    """A config file's keys, its ``base`` chain merged in (TOML only)."""
+    if not path.is_file():
+        raise ValueError(f"config file {path} does not exist")
+    if path.suffix == ".json":
+        return json.loads(path.read_text())
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"config file {path} is not valid TOML: {exc}") from None
+    base = data.pop("base", None)
+    if base is None:
+        return data
+    if not isinstance(base, str):
+        raise ValueError(f"{path}: base={base!r} must be the path of another config file")
+    base_path = (path.parent / base).resolve()
+    if base_path in seen or base_path == path.resolve():
+        raise ValueError(f"{path}: base={base!r} makes a cycle of config files")
+    if not base_path.is_file():
+        raise ValueError(f"{path}: base={base!r} names no file ({base_path} does not exist)")
+    merged = read_table(base_path, (*seen, path.resolve()))
+    for key, value in data.items():
+        if isinstance(value, dict) and isinstance(merged.get(key), dict) and key != "curriculum":
+            merged[key] = {**merged[key], **value}
+        else:
+            merged[key] = value
+    return merged
+
+
+PLACE_RECIPE = {
+    "max_ep_len": 150,
+    "curriculum": {"holding": 0.25, "route": 0.3, "air": 0.2},
+    "hold_drift": 0.02,
+    "goal_after_grip": True,
+    "demos": 100,
+    "reward": RewardConfig(
+        low_approach=0.0,
+        precision=1.0,
+        precision_scale=0.05,
+        phase_task=True,
+        place_height=0.15,
+    ),
+    "ppo": replace(RECIPE_PPO, mean_penalty=1.0, penalty_init=0.1, reward_scale=0.1),
+}
+"""Place's recipe, the stage after its pick (:func:`safegrasp.train.run` trains the pick
+first, Lift's recipe in Place's scene, and reuses it frozen): 150-step episodes; starts
+holding the object, beside the cabinet and in the air above the obstacle; a held grip
+that tolerates 2 cm of drift; the carry and release cloned from the scripted controller
+and the cloning kept in every update; the task's distance paid in every phase; the
+rewards scaled by 0.1 for the carry's critic."""
+REACH_RECIPE = {"curriculum": {"near": 0.4}}
+"""Reach's recipe: Lift's, with near starts only (nothing is held in Reach)."""
+
+
+def recipe(env: str = "safegrasp/PandaLift-v0") -> TrainConfig:
+    """The default config of ``env``: Lift's recipe (the field defaults), Place's
+    (:data:`PLACE_RECIPE`) or Reach's; another Gymnasium id trains a flat policy on its
+    raw observation."""
+    if env == "safegrasp/PandaPlace-v0":
+        return TrainConfig(env=env, **PLACE_RECIPE)
+    if env == "safegrasp/PandaReach-v0":
+        return TrainConfig(env=env, **REACH_RECIPE)
+    if env.startswith("safegrasp/") or env == TrainConfig.env:
+        return TrainConfig(env=env)
+    return TrainConfig(env=env, policy="flat", obs_mode="paper", normalize_obs=False, curriculum={})

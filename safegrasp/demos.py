@@ -2,24 +2,21 @@
 
 The paper learns every phase from scratch. Our Place carries that do so often
 commit, in their first epochs, to a direction that pins the object against a
-wall of the workspace, and the later signal cannot move them (docs/results.md,
-"Exploring starts and a held grip"). ``TrainConfig.demos`` > 0 starts a fresh
+wall of the workspace, and the later signal cannot move them (docs/results.md). ``TrainConfig.demos`` > 0 starts a fresh
 run instead with the policy's mean fitted to what
 :class:`~safegrasp.envs.scripted.ScriptedGrasp` does in the states it visits:
 ``demos`` episodes in the training envs (their start curricula included), each
-action executed with Gaussian noise of ``demo_noise`` added, while the label is
+action executed with Gaussian noise of ``DEMO_NOISE`` added, while the label is
 the controller's own, noise-free action (DART, Laskey et al. 2017: the noise
 shows the demonstrator its own mistakes to correct). Only the rows of the
 phases that start fresh are fitted: not those ``init_from`` gave the run, frozen
 (``freeze_reused``) or not, whose learned skill a fit to the demonstrator would
-overwrite (and ScriptedGrasp's approach and grasp clone badly: docs/results.md, "A cloned
-start and per-phase advantages"). The
+overwrite (and ScriptedGrasp's approach and grasp clone badly). The
 demonstration steps count as the run's environment steps and their cost as
 its cost. cPPO then trains from that policy as from any other;
-``TrainConfig.critic_warmup`` epochs first let only the critics learn, so the
-first policy updates follow a critic that has seen the cloned policy. With
-``TrainConfig.demo_weight`` > 0 the cloning goes on alongside: every policy step
-of every epoch also descends ``demo_weight * demo_decay ** epoch`` times the
+``CRITIC_WARMUP`` epochs first let only the critics learn, so the
+first policy updates follow a critic that has seen the cloned policy. The cloning
+goes on alongside: every policy step of every epoch also descends ``DEMO_WEIGHT`` times the
 squared error on the same rows (DAPG, Rajeswaran et al. 2018, with a squared
 error for the log-likelihood; the rows live in the checkpoint, so a resumed run
 uses the same ones).
@@ -38,6 +35,17 @@ from safegrasp.envs import task_of
 from safegrasp.envs.observation import index
 from safegrasp.envs.phases import PHASES
 from safegrasp.envs.scripted import ScriptedGrasp
+
+DEMO_NOISE = 0.2
+"""Noise (std, action units) on the actions the demonstrations execute; the labels are
+the controller's noise-free actions."""
+DEMO_ITERS = 2000
+"""Full-batch Adam steps of the behaviour cloning."""
+DEMO_WEIGHT = 1.0
+"""Weight of the demonstrations' squared error in every policy update after the cloning
+(DAPG's term, constant: with the cloning alone Place's release learned to hover)."""
+CRITIC_WARMUP = 5
+"""Epochs after the cloning in which only the critics (and the multiplier) learn."""
 
 if TYPE_CHECKING:
     from safegrasp.algos import PPOLagrangian, RunningNormalizer
@@ -110,7 +118,7 @@ def clone_demos(
     every phase not in ``reused`` (the phases ``init_from`` gave); the normaliser first
     folds in all their observations, as a rollout would. Returns what to log, and the
     fitted rows (raw observations, actions) for :func:`demo_batch`."""
-    demos = collect(cfg, cfg.demos, cfg.demo_noise)
+    demos = collect(cfg, cfg.demos, DEMO_NOISE)
     if norm is not None:
         norm.update(demos.obs)
     keep = ~np.isin(demos.phase, [PHASES.index(p) for p in reused])
@@ -122,7 +130,7 @@ def clone_demos(
     obs = demos.obs[keep]
     x = torch.as_tensor(norm(obs) if norm is not None else obs)
     act = demos.act[keep]
-    before, after = learner.clone(x, torch.as_tensor(act), iters=cfg.demo_iters)
+    before, after = learner.clone(x, torch.as_tensor(act), iters=DEMO_ITERS)
     log = {
         "episodes": cfg.demos,
         "steps": demos.steps,
@@ -135,17 +143,9 @@ def clone_demos(
     return log, (obs, act)
 
 
-def demo_batch(
-    cfg: TrainConfig,
-    rows: tuple[np.ndarray, np.ndarray],
-    norm: RunningNormalizer | None,
-    epoch: int,
-) -> DemoBatch | None:
-    """The demonstration rows for ``epoch``'s update (``PPOLagrangian.update``'s
+def demo_batch(rows: tuple[np.ndarray, np.ndarray], norm: RunningNormalizer | None) -> DemoBatch:
+    """The demonstration rows for an epoch's update (``PPOLagrangian.update``'s
     ``demos``): observations scaled by the normaliser as it is now, the actions, and
-    the weight ``demo_weight * demo_decay ** epoch``; None while that is 0."""
-    weight = cfg.demo_weight * cfg.demo_decay**epoch
-    if not weight:
-        return None
+    the weight ``DEMO_WEIGHT``."""
     obs = norm(rows[0]) if norm is not None else rows[0]
-    return torch.as_tensor(obs), torch.as_tensor(rows[1]), weight
+    return torch.as_tensor(obs), torch.as_tensor(rows[1]), DEMO_WEIGHT

@@ -1,13 +1,13 @@
 """Evaluation and zero-shot transfer: a trained policy on each object, seeded episodes.
 
-The policy acts on its mean unless ``stochastic``, in the env it was trained in unless
-``retry_stall`` is given: the coordinator's retry of a stalled approach
-(``EnvConfig.retry_stall``) is then switched on (or off, with 0) for the evaluation
-only, a deployment-time setting of the hierarchy's coordinator. With ``centre_constant``
-the observation normaliser's entries that never varied in training are centred only
-(:meth:`~safegrasp.algos.RunningNormalizer.centre_constant`): what lets a normalised
-policy see an unseen object's sizes as a few centimetres rather than hundreds of
-standard deviations (docs/results.md, session 23). Per-episode records go to
+The policy acts on its mean unless ``stochastic``, in the env it was trained in but for
+one deployment-time setting of the coordinator (:func:`deployed`): it gives up an
+approach that stalled for ``DEPLOY_RETRY_STALL`` steps and tries again
+(``EnvConfig.retry_stall``; ``retry_stall`` sets another count, 0 switches it off). A policy acts with its
+observation normaliser's entries that never varied in training centred only
+(:meth:`~safegrasp.algos.RunningNormalizer.centre_constant`): an unseen object's sizes
+then reach it as a few centimetres rather than hundreds of standard deviations, which
+zero-shot transfer needs (0-4% without it, docs/results.md). Per-episode records go to
 ``episodes.jsonl`` (so reports never re-run the simulator); per-object
 metrics to ``eval.json`` and ``eval.md``. Training was on one object (the
 cube by default), so the other objects measure the paper's zero-shot
@@ -18,14 +18,12 @@ from __future__ import annotations
 
 import hashlib
 import json
-import warnings
 from dataclasses import replace
 from pathlib import Path
 
 import torch
 
 from safegrasp.algos import NormalizedActor, RunningNormalizer, make_actor
-from safegrasp.algos.normalizer import CONSTANT_STD
 from safegrasp.checkpoint import CheckpointError, load_checkpoint, write_json, write_text
 from safegrasp.metrics import failure_text, fmt, summarize
 from safegrasp.sim import OBJECT_NAMES
@@ -35,11 +33,25 @@ PAPER_TRANSFER = {"cube": 0.99, "tea_box": 0.95, "soap": 0.90, "teacup": 0.87, "
 """The paper's Figure 3: zero-shot success rate per object (40 attempts each)."""
 
 
-def load_policy(
-    run_dir: Path, centre_constant: bool = False
-) -> tuple[NormalizedActor, TrainConfig]:
-    """The run's final policy (or its latest checkpoint's) and its training config;
-    ``centre_constant``: its normaliser's constant entries centred only."""
+DEPLOY_RETRY_STALL = 15
+"""Steps after which a deployed policy's coordinator gives up a stalled approach (the
+open hand low beside the object, no closer) and retries it from above, unless the run
+trained with a retry of its own. Training does without it, and it does not change the
+policy; at evaluation it lifted the recipe's success on every seed measured
+(docs/results.md)."""
+
+
+def deployed(cfg: TrainConfig, retry_stall: int | None = None) -> TrainConfig:
+    """The config a trained policy acts in after training: ``cfg`` with the stall retry of
+    :data:`DEPLOY_RETRY_STALL` (or ``retry_stall`` if given; 0: none)."""
+    if retry_stall is None:
+        retry_stall = cfg.retry_stall or DEPLOY_RETRY_STALL
+    return replace(cfg, retry_stall=retry_stall)
+
+
+def load_policy(run_dir: Path) -> tuple[NormalizedActor, TrainConfig]:
+    """The run's final policy (or its latest checkpoint's), its normaliser's constant
+    entries centred only, and its training config."""
     run_dir = Path(run_dir)
     if (run_dir / FINAL).is_file():
         state = load_checkpoint(run_dir / FINAL)
@@ -54,7 +66,7 @@ def load_policy(
     cfg = TrainConfig.from_dict(state["config"])
     obs_dim = int(state["obs_dim"])
     actor = make_actor(
-        obs_dim, int(state["act_dim"]), cfg.ppo.hidden_sizes, cfg.ppo.initial_log_std, *cfg.experts
+        obs_dim, int(state["act_dim"]), cfg.ppo.hidden_sizes, cfg.ppo.log_std_init, *cfg.experts
     )
     try:
         actor.load_state_dict(actor_state)
@@ -67,26 +79,8 @@ def load_policy(
     if state.get("obs_norm") is not None:
         norm = cfg.normalizer(obs_dim) or RunningNormalizer(obs_dim)
         norm.load_state_dict(state["obs_norm"])
-        if centre_constant:
-            norm.centre_constant()
+        norm.centre_constant()
     return NormalizedActor(actor, norm), cfg
-
-
-def warn_constant_entries(actor: NormalizedActor, trained_on: str, objects: list[str]) -> None:
-    """Warn when ``objects`` go beyond ``trained_on`` and the normaliser has entries that
-    were constant in training, unchanged (the transfer then fails in the approach)."""
-    norm = actor.normalizer
-    if norm is None or all(name == trained_on for name in objects):
-        return
-    entries = norm.constant_entries()
-    if entries:
-        warnings.warn(
-            f"observation entries {entries} never varied in training (std < {CONSTANT_STD:g}); "
-            f"objects other than {trained_on} put them far outside what the policy saw, clipped "
-            f"to +-{norm.clip:g} standard deviations. --centre-constant (centre_constant=True) "
-            "evaluates with them centred only.",
-            stacklevel=3,
-        )
 
 
 def policy_action(actor, obs, generator: torch.Generator | None = None):
@@ -151,7 +145,6 @@ def evaluate(
     seed: int = 10_000,
     stochastic: bool = False,
     retry_stall: int | None = None,
-    centre_constant: bool = False,
 ) -> dict:
     """Evaluate a run on ``objects``; write episodes.jsonl, eval.json and eval.md; return the metrics."""
     run_dir = Path(run_dir)
@@ -161,10 +154,8 @@ def evaluate(
         raise ValueError(f"unknown object(s) {bad}; choose from {list(OBJECT_NAMES)} or 'all'")
     if episodes < 1:
         raise ValueError(f"episodes={episodes} must be >= 1")
-    actor, trained = load_policy(run_dir, centre_constant)
-    if not centre_constant:
-        warn_constant_entries(actor, trained.object, objects)
-    cfg = trained if retry_stall is None else replace(trained, retry_stall=retry_stall)
+    actor, trained = load_policy(run_dir)
+    cfg = deployed(trained, retry_stall)
     path = run_dir / "episodes.jsonl"
     previous = read_records(path) if path.is_file() else []
     seeds = list(range(seed, seed + episodes))
@@ -172,7 +163,6 @@ def evaluate(
         "policy_id": _policy_id(run_dir),
         "stochastic": stochastic,
         "retry_stall": cfg.retry_stall,
-        "centre_constant": centre_constant,
     }
 
     def asked(r: dict, name: str) -> bool:  # an episode this call is for
@@ -192,7 +182,7 @@ def evaluate(
             records += [{**r, **tags} for r in fresh]
         lines = (json.dumps(r) + "\n" for r in kept + records)
         write_text(path, "".join(lines))  # after every object
-    result = metrics_from_records(records, cfg, episodes, seed, stochastic, centre_constant)
+    result = metrics_from_records(records, cfg, episodes, seed, stochastic)
     write_json(run_dir / "eval.json", result)
     write_text(run_dir / "eval.md", eval_markdown(result))
     return result
@@ -200,13 +190,11 @@ def evaluate(
 
 def _of_evaluation(r: dict, tags: dict, seeds, trained_retry: int) -> bool:
     """Whether episode record ``r`` is one of the evaluation whose records carry ``tags``
-    (policy_id, stochastic, retry_stall, centre_constant) and whose seeds are ``seeds``;
-    a record from before a tag was made in the env as trained, without centring."""
+    (policy_id, stochastic, retry_stall) and whose seeds are ``seeds``."""
     return (
         r.get("policy_id") == tags["policy_id"]
         and r.get("stochastic") == tags["stochastic"]
         and r.get("retry_stall", trained_retry) == tags["retry_stall"]
-        and r.get("centre_constant", False) == tags["centre_constant"]
         and r["seed"] in seeds
     )
 
@@ -225,7 +213,6 @@ def evaluated_records(run_dir: Path) -> list[dict]:
         "policy_id": _policy_id(run_dir),
         "stochastic": result["policy"] == "stochastic",
         "retry_stall": result["retry_stall"],
-        "centre_constant": result.get("centre_constant", False),
     }
     seeds = range(result["seed"], result["seed"] + result["episodes"])
     trained = load_config(run_dir).retry_stall
@@ -248,7 +235,6 @@ def metrics_from_records(
     episodes: int,
     seed: int,
     stochastic: bool,
-    centre_constant: bool = False,
 ) -> dict:
     """Per-object metrics of a list of episode records (as read from episodes.jsonl)."""
     by_object: dict[str, list[dict]] = {}
@@ -262,7 +248,6 @@ def metrics_from_records(
         "episodes": episodes,
         "policy": "stochastic" if stochastic else "mean",
         "retry_stall": cfg.retry_stall,
-        "centre_constant": centre_constant,
         "objects": {name: summarize(rs) for name, rs in by_object.items()},
     }
 
@@ -280,12 +265,7 @@ def eval_markdown(result: dict) -> str:
         "",
         f"{result['episodes']} seeded episodes per object from seed {result['seed']}, "
         f"policy acting on its {result['policy']}; the coordinator's retry of a stalled "
-        f"approach: {f'after {stall} steps' if stall else 'off'}"
-        + (
-            "; the normaliser's entries constant in training centred only."
-            if result.get("centre_constant")
-            else "."
-        ),
+        f"approach: {f'after {stall} steps' if stall else 'off'}.",
         "",
         "| object | success (95% CI) | paper | mean / median steps | mean s | violations | "
         "mean cost | avg regret | mean return |",

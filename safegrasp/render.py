@@ -34,24 +34,22 @@ def record(
     env_id: str = "safegrasp/PandaLift-v0",
     frame_skip: int = 2,
     stochastic: bool = False,
-    centre_constant: bool = False,
 ) -> tuple[list[np.ndarray], list[dict]]:
     """Frames of ``episodes`` seeded episodes and one summary dict per episode.
 
     ``stochastic``: a run's policy samples its actions (from a generator seeded
-    with ``seed``) instead of acting on its mean; ``centre_constant``: its
-    normaliser's constant entries centred only (``safegrasp.evaluate``)."""
+    with ``seed``) instead of acting on its mean."""
     import gymnasium as gym
 
     from safegrasp.envs import task_of
     from safegrasp.envs.scripted import ScriptedGrasp
 
     if run_dir is not None:
-        from safegrasp.evaluate import load_policy, policy_action
+        from safegrasp.evaluate import deployed, load_policy, policy_action
         from safegrasp.train import make_env
 
-        actor, cfg = load_policy(Path(run_dir), centre_constant)
-        env = make_env(cfg, render_mode="rgb_array", object=object_name)
+        actor, cfg = load_policy(Path(run_dir))
+        env = make_env(deployed(cfg), render_mode="rgb_array", object=object_name)
         label = f"{cfg.algo} policy" + (" (sampled)" if stochastic else "")
         gen = torch.Generator().manual_seed(seed) if stochastic else None
 

@@ -14,18 +14,12 @@ Two ways to run an epoch (``TrainConfig.vector``):
   the actor-critic and of the normaliser, and each runs :func:`collect_epoch`
   over its own env for its whole share of the epoch (:class:`SegmentWorker`).
   No round trip per step, so the workers keep both cores busy: 1.2-1.4x the
-  steps/s of ``async``, and a 200k-step run of ``configs/lift_slide.toml`` in
-  4.6-4.7 min (docs/results.md, session 22, which also shows it learning that config
-  about as well as ``async`` does: 96.4% against 97.4% over nine seeds; on
-  ``configs/lift_hold.toml`` it learnt less well, docs/results.md, "Rollouts in the
-  workers"). What differs: each worker samples with its own torch generator,
+  steps/s of ``async``, and it learns the Lift recipe about as well (96.4%
+  against 97.4% over nine seeds, docs/results.md). What differs: each worker samples with its own torch generator,
   seeded from ``(seed, epoch, env index)``, and its normaliser sees only its own
   env's observations within the epoch; the run's normaliser takes all of them
   at the epoch's end. So a ``workers`` run is deterministic and resumes exactly,
   but is not the same run as a ``sync`` / ``async`` one.
-
-With ``numpy_rollout`` either way runs the policy's networks in numpy
-(:func:`rollout_policy`): faster steps, another run (not the same bits).
 """
 
 from __future__ import annotations
@@ -37,7 +31,7 @@ import numpy as np
 import torch
 from gymnasium.vector import AutoresetMode
 
-from safegrasp.algos import ArrayPolicy, RolloutBuffer
+from safegrasp.algos import RolloutBuffer
 
 
 def epoch_seeds(seed: int, epoch: int, n: int) -> list[int]:
@@ -59,32 +53,15 @@ def from_final(
     return value
 
 
-def rollout_policy(cfg, ac, epoch: int, index: int | None = None):
-    """What acts in an epoch's rollouts: ``ac`` (an ActorCritic), or with
-    ``cfg.numpy_rollout`` its :class:`~safegrasp.algos.networks.ArrayPolicy`, whose
-    action noise comes from a generator seeded by ``(seed, epoch, index)`` (a stream
-    apart from the resets'; ``index``: the worker's env, None: one for all envs), so
-    that a resumed run draws what the uninterrupted one did."""
-    if not cfg.numpy_rollout:
-        return ac
-    key = [cfg.seed, epoch] if index is None else [cfg.seed, epoch, index]
-    return ArrayPolicy(ac, np.random.default_rng(np.random.SeedSequence(key, spawn_key=(1,))))
-
-
-def collect_epoch(
-    cfg, envs, ac, buf, epoch: int, totals: dict, norm=None, seeds=None, index=None
-) -> dict:
-    """Fill ``buf`` with one epoch of ``ac`` (an ActorCritic, through
-    :func:`rollout_policy`) acting in ``envs``; return the finished episodes' returns,
+def collect_epoch(cfg, envs, ac, buf, epoch: int, totals: dict, norm=None, seeds=None) -> dict:
+    """Fill ``buf`` with one epoch of ``ac`` (an ActorCritic) acting in ``envs``; return the finished episodes' returns,
     costs, lengths, successes and kinds of start (lists, see :func:`episode_stats`;
     "layout" for an env that gives no ``info["start"]``).
 
     With a normaliser, the policy and the buffer see normalised observations;
     the statistics update after each step from the raw ones. ``seeds``: the
-    resets' seeds, by default :func:`epoch_seeds` for every env; ``index``: the
-    worker's env when ``envs`` is a worker's one env.
+    resets' seeds, by default :func:`epoch_seeds` for every env.
     """
-    ac = rollout_policy(cfg, ac, epoch, index)
     N = envs.num_envs
     scale_rew = cfg.ppo.reward_scale  # what the learner sees; the statistics stay raw
     # A copy either way: a vector env made with copy=False reuses its observation array.
@@ -204,9 +181,7 @@ class SegmentWorker(gym.Wrapper):
         buf = RolloutBuffer(cfg.steps_per_epoch // cfg.num_envs, 1, obs_dim, act_dim)
         totals = {"steps": 0, "cost": 0.0, "faults": 0}
         local = _Recording(copy.deepcopy(norm)) if norm is not None else None
-        episodes = collect_epoch(
-            cfg, self._one, ac, buf, epoch, totals, local, seeds=[seed], index=self.index
-        )
+        episodes = collect_epoch(cfg, self._one, ac, buf, epoch, totals, local, seeds=[seed])
         rows = np.concatenate(local.rows) if local is not None else None
         arrays = {"obs": buf.obs, "act": buf.act, "ends": buf.ends, **buf.data}
         return {"arrays": arrays, "episodes": episodes, "totals": totals, "norm_rows": rows}

@@ -7,10 +7,11 @@
     object = "cube"
     episodes = 40                 # evaluation episodes per object (0: no evaluation)
     objects = ["cube", "soap"]    # evaluation objects (default: all)
-    centre_constant = true        # evaluate with the normaliser's constant entries centred
 
 A field whose value is itself a list (``grasp_mechanics``, ``hidden_sizes``)
-is a grid axis only when given as a list of lists. Each run lives in
+is a grid axis only when given as a list of lists; a table (``[reward]``,
+``[curriculum]``) is fixed for every run. Each run starts from the recipe of its
+``env`` (Lift's by default), as ``safegrasp train`` does. Each run lives in
 ``out/<name>`` and is a normal training run plus its evaluation; it counts as
 finished when its ``final.pt`` (and ``eval.json``, if evaluating) exist, so a
 sweep run again redoes only what is unfinished. A run that raises is reported
@@ -29,11 +30,10 @@ import json
 import multiprocessing as mp
 import os
 import time
+import tomllib
 import traceback
 from dataclasses import dataclass, fields, replace
 from pathlib import Path
-
-import tomllib
 
 from safegrasp.algos import PPOConfig
 from safegrasp.checkpoint import write_json
@@ -41,7 +41,7 @@ from safegrasp.train import FINAL, TrainConfig
 
 SWEEP_KEYS = {"algos": "algo", "seeds": "seed"}
 """Plural sweep keys and the TrainConfig field each sets."""
-EVAL_KEYS = ("episodes", "objects", "eval_seed", "centre_constant")
+EVAL_KEYS = ("episodes", "objects", "eval_seed")
 _LIST_FIELDS = {"grasp_mechanics", "hidden_sizes"}
 
 
@@ -54,19 +54,11 @@ class RunSpec:
     objects: tuple[str, ...]
     episodes: int
     eval_seed: int
-    centre_constant: bool = False
-    """Evaluate with the normaliser's constant entries centred only (``safegrasp.evaluate``)."""
 
     def finished(self) -> bool:
-        """Recognised by its files, not by a log line: an evaluation with the other
-        ``centre_constant`` is not this one's."""
-        run, ev = self.config.path, self.config.path / "eval.json"
-        if not (run / FINAL).is_file():
-            return False
-        return self.episodes == 0 or (
-            ev.is_file()
-            and json.loads(ev.read_text()).get("centre_constant", False) == self.centre_constant
-        )
+        """Recognised by its files, not by a log line."""
+        run = self.config.path
+        return (run / FINAL).is_file() and (self.episodes == 0 or (run / "eval.json").is_file())
 
 
 def load_sweep(path: str | Path, out: str | Path) -> list[RunSpec]:
@@ -92,16 +84,13 @@ def expand(data: dict, out: Path) -> list[RunSpec]:
     episodes = int(data.get("episodes", 40))
     objects = tuple(data.get("objects", ()))
     eval_seed = int(data.get("eval_seed", 10_000))
-    centre = data.get("centre_constant", False)
-    if not isinstance(centre, bool):
-        raise ValueError(f"centre_constant={centre!r} must be true or false")
     axes: dict[str, list] = {}
     fixed: dict = {}
     for key, value in data.items():
         if key in EVAL_KEYS:
             continue
         name = SWEEP_KEYS.get(key, key)
-        is_axis = isinstance(value, list) and (
+        is_axis = isinstance(value, list) and (  # a list of lists for a list field
             name not in _LIST_FIELDS or (value and isinstance(value[0], list))
         )
         if is_axis:
@@ -122,8 +111,9 @@ def expand(data: dict, out: Path) -> list[RunSpec]:
                 train_kw[k] = tuple(train_kw[k])
             if k in ppo_kw:
                 ppo_kw[k] = tuple(ppo_kw[k])
-        cfg = TrainConfig(**{**train_kw, "ppo": PPOConfig(**ppo_kw), "run_dir": str(out / label)})
-        specs.append(RunSpec(label, cfg, objects, episodes, eval_seed, centre))
+        ppo_kw = {**train_kw.pop("ppo", {}), **ppo_kw}
+        cfg = TrainConfig.from_dict({**train_kw, "ppo": ppo_kw, "run_dir": str(out / label)})
+        specs.append(RunSpec(label, cfg, objects, episodes, eval_seed))
     return specs
 
 
@@ -155,14 +145,13 @@ def run_one(spec: RunSpec) -> dict:
                 spec.episodes,
                 spec.eval_seed,
                 progress=False,
-                centre_constant=spec.centre_constant,
             )
         elif not (spec.config.path / FINAL).is_file():
-            from safegrasp.train import train
+            from safegrasp.stages import STAGES_FILE, run
 
-            train(
-                spec.config, resume=(spec.config.path / "checkpoint.pt").is_file(), progress=False
-            )
+            path = spec.config.path
+            resume = (path / "checkpoint.pt").is_file() or (path / STAGES_FILE).is_file()
+            run(spec.config, resume=resume, progress=False)
         return {
             "name": spec.name,
             "status": "done",

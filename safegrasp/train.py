@@ -31,7 +31,7 @@ from safegrasp.checkpoint import (
     write_json,
 )
 from safegrasp.config import CHECKPOINT, FINAL, POLICIES, TrainConfig
-from safegrasp.demos import clone_demos, demo_batch
+from safegrasp.demos import CRITIC_WARMUP, clone_demos, demo_batch
 from safegrasp.logger import EpochLogger
 from safegrasp.reuse import freeze_reused, reuse_phases
 from safegrasp.rollout import SegmentWorker, collect_epoch, collect_in_workers, episode_stats
@@ -72,29 +72,17 @@ def _segment_worker(cfg: TrainConfig, index: int) -> SegmentWorker:
     return SegmentWorker(make_env(cfg, training=True), index)
 
 
-def constrained_costs(cfg: TrainConfig, episodes: dict) -> list[float]:
-    """The episode costs the multiplier constrains (``TrainConfig.constrain``)."""
-    if cfg.constrain == "all":
-        return episodes["cost"]
-    pairs = zip(episodes["cost"], episodes["start"], strict=True)
-    return [cost for cost, kind in pairs if kind == cfg.constrain]
-
-
 def check_same_run(cfg: TrainConfig, saved: dict, path: Path, finished: bool = False) -> None:
     """Raise unless ``saved`` (a run's stored config) is ``cfg`` up to what a resume may
     change (output options, sync for async or back, and the epochs unless the run is
-    ``finished`` and reused);
-    ``init_from`` paths count as the same where they resolve to the same directory, and
-    ``ppo.adv_scope`` is not compared for a flat policy (one network: it changes nothing;
-    runs saved before its default changed still resume and are reused)."""
+    ``finished`` and reused); ``init_from`` paths count as the same where they resolve
+    to the same directory."""
     mine, theirs = cfg.to_dict(), TrainConfig.from_dict(saved).to_dict()  # defaults filled in
     for d in (mine, theirs):  # one source run, however its path is spelled (a link, ./)
         d["init_from"] = str(Path(d["init_from"]).resolve()) if d["init_from"] else ""
-        if d["policy"] == "flat":
-            d["ppo"].pop("adv_scope")
         if d["vector"] != "workers":  # sync and async make the same run; workers another
             d["vector"] = "lockstep"
-    may_change = ("run_dir", "tensorboard", "torch_threads", "concurrent_update")
+    may_change = ("run_dir", "tensorboard", "torch_threads")
     for key in may_change if finished else (*may_change, "epochs"):
         mine.pop(key, None)
         theirs.pop(key, None)
@@ -123,15 +111,13 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
     torch.manual_seed(cfg.seed)
     # async: the workers step while this process runs the policy, so torch gets the cores
     # they leave; sync and workers: the envs and the update take turns, so all of them.
-    # A concurrent update's loops (the policy, each critic) run side by side and share them.
+    # The update's concurrent loops (the policy, each critic) run side by side and share them.
     left = (os.cpu_count() or 1) - (cfg.num_envs if cfg.vector == "async" else 0)
-    torch.set_num_threads(cfg.torch_threads or max(1, left // 2 if cfg.concurrent_update else left))
+    torch.set_num_threads(cfg.torch_threads or max(1, left // 2))
     envs = _make_vector(cfg)
     obs_dim = int(np.prod(envs.single_observation_space.shape))
     act_dim = int(np.prod(envs.single_action_space.shape))
-    learner = PPOLagrangian(
-        obs_dim, act_dim, cfg.algo, cfg.ppo, *cfg.experts, concurrent=cfg.concurrent_update
-    )
+    learner = PPOLagrangian(obs_dim, act_dim, cfg.algo, cfg.ppo, *cfg.experts)
     norm = cfg.normalizer(obs_dim)
     totals = {"steps": 0, "cost": 0.0, "faults": 0}
     reused = []
@@ -148,7 +134,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
     demos = None  # the cloned rows (raw observations, actions) while demo_weight uses them
     if state is None and cfg.demos:
         cloned, rows = clone_demos(cfg, learner, norm, reused)
-        demos = rows if cfg.demo_weight else None
+        demos = rows
         totals["steps"] += cloned["steps"]
         totals["cost"] += cloned["cost"]
         write_json(run_dir / "demos.json", cloned)
@@ -167,12 +153,10 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
     try:
         for epoch in range(start_epoch, cfg.epochs):
             t0 = time.perf_counter()
-            if cfg.start_near_end is not None:
-                envs.call("set_start_near", cfg.start_near_at(epoch))
             collect = collect_in_workers if cfg.vector == "workers" else collect_epoch
             episodes = collect(cfg, envs, learner.ac, buf, epoch, totals, norm)
             t_roll = time.perf_counter() - t0
-            costs = constrained_costs(cfg, episodes)
+            costs = episodes["cost"]
             info = learner.update(
                 buf.finish(
                     cfg.ppo.gamma,
@@ -182,18 +166,16 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
                     learner.adv_groups(buf.obs),
                 ),
                 costs,
-                policy=epoch >= cfg.critic_warmup,
-                demos=demo_batch(cfg, demos, norm, epoch) if demos is not None else None,
+                policy=epoch >= (CRITIC_WARMUP if cfg.demos else 0),
+                demos=demo_batch(demos, norm) if demos is not None else None,
             )
             metrics = {
                 **episode_stats(episodes),
                 **info,
-                "ConstrainedEpCost": float(np.mean(costs)) if costs else float("nan"),
                 "TotalEnvInteracts": totals["steps"],
                 "CumulativeCost": totals["cost"],
                 "CostRate": totals["cost"] / totals["steps"],
                 "SimFaults": totals["faults"],
-                "StartNear": cfg.start_near_at(epoch),
                 "StepsPerSec": cfg.steps_per_epoch / t_roll,
                 "Time": time.perf_counter() - t0,
             }

@@ -8,7 +8,6 @@ import torch
 
 from safegrasp.algos import (
     ActorCritic,
-    ArrayPolicy,
     FrozenPenalty,
     Lagrange,
     PIDLagrange,
@@ -122,12 +121,9 @@ def test_advantages_can_be_standardised_within_each_group():
 def test_the_learner_groups_rows_by_expert_only_with_expert_networks():
     obs = np.array([[0.3, 0.0], [0.1, 2.0], [0.7, 1.0]], dtype=np.float32)  # column 1: expert
     tree = PPOLagrangian(2, 1, "cppo", PPOConfig(hidden_sizes=(8,)), 3, 1)
-    assert tree.cfg.adv_scope == "expert"  # the default
     np.testing.assert_array_equal(tree.adv_groups(obs), [0, 2, 1])
     flat = PPOLagrangian(2, 1, "cppo", PPOConfig(hidden_sizes=(8,)))
     assert flat.adv_groups(obs) is None  # one network: the whole batch, as the reference
-    batch = PPOLagrangian(2, 1, "cppo", PPOConfig(hidden_sizes=(8,), adv_scope="batch"), 3, 1)
-    assert batch.adv_groups(obs) is None
 
 
 def test_lagrange_rises_above_the_limit_falls_below_and_stays_non_negative():
@@ -218,8 +214,8 @@ def test_the_mean_penalty_charges_only_the_excess_over_the_action_bound():
 def test_bad_hyperparameters_name_the_field():
     with pytest.raises(ValueError, match="gamma=1.5"):
         PPOConfig(gamma=1.5)
-    with pytest.raises(ValueError, match="cost_surrogate='maybe'"):
-        PPOConfig(cost_surrogate="maybe")
+    with pytest.raises(ValueError, match=r"pid_gains=\(0.1, -1.0, 0.0\) must be three gains"):
+        PPOConfig(pid_gains=(0.1, -1.0, 0.0))
     with pytest.raises(ValueError, match="train_pi_iters=0"):
         PPOConfig(train_pi_iters=0)
 
@@ -319,39 +315,6 @@ def test_a_rollout_step_gives_what_the_distribution_and_routed_networks_give(mon
         assert all(torch.equal(a, b) for a, b in zip(*out.values(), strict=True)), value
 
 
-@pytest.mark.parametrize("experts", [1, 3])
-def test_the_numpy_policy_computes_the_torch_networks_and_draws_their_gaussian(experts):
-    """:class:`ArrayPolicy` (``numpy_rollout``): each row's values and the log-probability
-    of the action it draws are the torch networks' (to float32 rounding), the action is
-    the mean plus the std times a standard normal draw from its generator, each row
-    with its own expert's networks, and one row as a batch's."""
-    ac = ActorCritic(3, 2, (8,), -0.5, experts=experts, expert_column=2)
-    with torch.no_grad():
-        rows = torch.tensor([[-0.5, -0.4], [-1.0, 0.2], [0.1, -2.0]])
-        ac.pi.log_std.copy_(rows if experts > 1 else rows[1])
-    obs = torch.randn(600, 3, generator=torch.Generator().manual_seed(2))
-    obs[:, 2] = torch.tensor([-1.0, 0.0, 1.0, 2.0, 2.4, 7.0]).repeat(100)  # clipped too
-    act, logp, v, vc = ArrayPolicy(ac, np.random.default_rng(0)).step(obs)
-    assert [x.dtype for x in (act, logp, v, vc)] == [torch.float32] * 4
-    assert act.shape == (600, 2) and logp.shape == v.shape == vc.shape == (600,)
-    with torch.no_grad():
-        dist = ac.pi.distribution(obs)
-        assert torch.allclose(logp, dist.log_prob(act).sum(-1), atol=1e-5)
-        assert torch.allclose(v, ac.v(obs).squeeze(-1), atol=1e-5)
-        assert torch.allclose(vc, ac.vc(obs).squeeze(-1), atol=1e-5)
-        z = ((act - dist.mean) / dist.stddev).numpy()
-    draws = np.random.default_rng(0).standard_normal((600, 2), dtype=np.float32)
-    np.testing.assert_allclose(z, draws, atol=1e-4)
-    again = ArrayPolicy(ac, np.random.default_rng(0))
-    assert all(torch.equal(a, b) for a, b in zip(again.values(obs), (v, vc), strict=True))
-    one = ArrayPolicy(ac, np.random.default_rng(0)).step(obs[:1])
-    assert [x.shape for x in one] == [(1, 2), (1,), (1,), (1,)]
-    assert torch.equal(one[0], act[:1])
-    if experts > 1:
-        with pytest.raises(ValueError, match="observation entry 2 is nan: no expert"):
-            again.step(torch.tensor([[0.0, 0.0, math.nan]]))
-
-
 @pytest.mark.parametrize("table", [(), (0, 0, 1, 2)])
 def test_one_row_s_expert_found_in_python_is_the_tensor_rule_s(table):
     """:func:`row_expert` (a rollout step's row) rounds half to even, clips and looks up
@@ -436,20 +399,6 @@ def test_centring_the_constant_entries_gives_them_a_scale_of_one_and_leaves_the_
         norm.centre_constant(0)
 
 
-def test_the_initial_log_std_can_differ_per_action_dimension():
-    cfg = PPOConfig(log_std_init=-1.0, log_std_init_dims=(-1.0, -1.0, 0.0))
-    ac = ActorCritic(3, 3, (8,), cfg.initial_log_std)
-    std = ac.pi.distribution(torch.zeros(1, 3)).stddev[0]
-    assert torch.allclose(std, torch.tensor([math.exp(-1), math.exp(-1), 1.0]))
-    experts = ActorCritic(3, 3, (8,), cfg.initial_log_std, experts=2, expert_column=2)
-    assert experts.pi.log_std.shape == (2, 3) and float(experts.pi.log_std[1, 2].detach()) == 0.0
-    assert PPOConfig(log_std_init=-0.7).initial_log_std == -0.7  # empty: the scalar
-    with pytest.raises(ValueError, match=r"log_std_init_dims=\[-1.0, 0.0\] has 2 values"):
-        ActorCritic(3, 3, (8,), (-1.0, 0.0))
-    with pytest.raises(ValueError, match="must be finite"):
-        PPOConfig(log_std_init_dims=(float("nan"),))
-
-
 def test_cloning_fits_the_mean_to_the_demonstrations_and_leaves_the_rest():
     from safegrasp.algos import PPOLagrangian
 
@@ -500,9 +449,7 @@ def test_an_update_without_the_policy_trains_only_the_critics():
     assert not unchanged(pi, learner.ac.pi.parameters())
 
 
-def _three_updates(
-    fused_adam: bool = False, **learner_args
-) -> tuple[torch.Tensor, dict, PPOLagrangian, dict]:
+def _three_updates(**learner_args) -> tuple[torch.Tensor, dict, PPOLagrangian, dict]:
     """An expert learner (seed 0) after three updates on one fixed batch: its
     parameters end to end, the last update's diagnostics, the learner and the batch."""
     n = 64
@@ -512,7 +459,7 @@ def _three_updates(
     batch = {k: torch.randn(n, generator=gen) for k in ("adv", "cadv", "ret", "cret")}
     batch.update(obs=obs, act=torch.randn(n, 2, generator=gen))
     torch.manual_seed(0)
-    config = PPOConfig(hidden_sizes=(16,), fused_adam=fused_adam)
+    config = PPOConfig(hidden_sizes=(16,))
     learner = PPOLagrangian(5, 2, "cppo", config, experts=3, **learner_args)
     with torch.no_grad():
         batch["logp"] = learner.ac.pi.log_prob(obs, batch["act"]) - 0.01
@@ -534,22 +481,6 @@ def test_the_multi_tensor_adam_updates_to_the_bit_as_the_per_tensor_one(monkeypa
     slow, _, learner, _ = _three_updates()
     assert not learner.pi_opt.defaults["foreach"]
     assert torch.equal(fast, slow)
-
-
-def test_fused_adam_takes_torch_s_fused_step_close_to_the_multi_tensor_one():
-    """``fused_adam``: every optimiser steps by torch's fused kernel, to nearly the
-    parameters of the multi-tensor step (the same formula, rounded otherwise), and stays
-    fused through a checkpoint's state."""
-    fused, _, learner, batch = _three_updates(fused_adam=True)
-    opts = (learner.pi_opt, *learner.critic_opts)
-    assert all(opt.defaults["fused"] and not opt.defaults["foreach"] for opt in opts)
-    plain, _, _, _ = _three_updates()
-    assert torch.allclose(fused, plain, atol=1e-5)
-    learner.load_state_dict(learner.state_dict())
-    assert all(opt.param_groups[0]["fused"] for opt in opts)
-    learner.update(batch, [30.0])
-    with pytest.raises(ValueError, match="fused_adam='yes' must be true or false"):
-        PPOConfig(fused_adam="yes")
 
 
 def test_the_critics_fit_beside_the_policy_to_the_bit_as_after_it(monkeypatch):

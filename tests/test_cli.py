@@ -42,39 +42,61 @@ def test_train_reports_a_bad_value_without_a_traceback(capsys):
     assert "steps_per_epoch=999 must be a multiple of" in text and "num_envs=2" in text
 
 
-def test_centre_constant_reaches_each_evaluation(tmp_path, monkeypatch, capsys):
-    """``--centre-constant`` of eval, render, compare and demo is what they evaluate with."""
-    import safegrasp.evaluate as ev
-    import safegrasp.render as render
-    import safegrasp.report.compare as cmp
+def _trained_config(monkeypatch, argv):
+    """The config ``safegrasp train ARGV`` would run (the recipe runner replaced)."""
+    import safegrasp.stages as stages
 
     seen = []
+    monkeypatch.setattr(stages, "run", lambda cfg, **kw: seen.append(cfg))
+    main(["train", *argv])
+    return seen[0]
 
-    def evaluate(*args, **kwargs):  # (and how a warning would print: one line)
-        seen.append(("eval", args[-1]))
-        line = warnings.formatwarning("entries [10] never varied", UserWarning, "x.py", 1)
-        assert line == "safegrasp: warning: entries [10] never varied\n"
+
+def test_train_starts_from_the_task_s_recipe_and_a_file_s_base(tmp_path, monkeypatch):
+    from safegrasp.config import PLACE_RECIPE, recipe
+
+    lift = _trained_config(monkeypatch, [])
+    assert lift == recipe() and lift.policy == "hierarchical" and lift.joint_speed_limits
+    place = _trained_config(monkeypatch, ["--env", "safegrasp/PandaPlace-v0", "--seed", "3"])
+    assert place.max_ep_len == PLACE_RECIPE["max_ep_len"] and place.demos == 100
+    assert place.curriculum == {"holding": 0.25, "route": 0.3, "air": 0.2} and place.seed == 3
+    (tmp_path / "a.toml").write_text("max_ep_len = 80\n[reward]\nsuccess = 7.0\n")
+    (tmp_path / "b.toml").write_text('base = "a.toml"\nseed = 4\n[reward]\npush = -1.0\n')
+    b = _trained_config(monkeypatch, ["--config", str(tmp_path / "b.toml"), "--epochs", "9"])
+    assert (b.max_ep_len, b.seed, b.epochs) == (80, 4, 9)
+    assert (b.reward.success, b.reward.push, b.reward.precision) == (7.0, -1.0, 1.0)  # merged
+
+
+def test_a_bad_base_is_an_error_that_names_it(tmp_path, capsys):
+    (tmp_path / "c.toml").write_text('base = "missing.toml"\n')
+    (tmp_path / "d.toml").write_text('base = "d.toml"\n')
+    for name, message in (("c", "base='missing.toml' names no file"), ("d", "makes a cycle")):
+        with pytest.raises(SystemExit) as exc:
+            main(["train", "--config", str(tmp_path / f"{name}.toml")])
+        assert message in str(exc.value), exc.value
+
+
+def test_train_help_stays_short(capfd):
+    """At most 60 options, 30 of them outside the learner's and the reward's weights."""
+    import re
+
+    with pytest.raises(SystemExit):
+        main(["train", "--help"])
+    options = re.findall(r"^│ (--[a-z0-9.-]+)", capfd.readouterr().out, re.M)
+    outside = [o for o in options if not o.startswith(("--ppo.", "--reward."))]
+    assert 40 <= len(options) <= 60 and len(outside) <= 28, options  # + --config, --resume
+
+
+def test_a_warning_prints_as_one_line(monkeypatch, tmp_path):
+    import safegrasp.evaluate as ev
+
+    lines = []
+
+    def evaluate(*args, **kwargs):
+        lines.append(warnings.formatwarning("entries [10] never varied", UserWarning, "x.py", 1))
 
     monkeypatch.setattr(ev, "evaluate", evaluate)
-    report = tmp_path / "report.md"
-    report.write_text("")
-    monkeypatch.setattr(cmp, "compare", lambda *a, **kw: seen.append(("compare", kw)) or report)
-
-    def record(run, *args, centre_constant=False, **kwargs):
-        seen.append(("record", centre_constant))
-        return [], [{}]
-
-    monkeypatch.setattr(render, "record", record)
-    monkeypatch.setattr(render, "save_video", lambda frames, path: path)
     (tmp_path / "eval.md").write_text("")
-    (tmp_path / "cppo-s0").mkdir()
-    (tmp_path / "cppo-s0" / "eval.md").write_text("")
-    main(["eval", str(tmp_path), "--centre-constant"])
-    main(["render", str(tmp_path), "--centre-constant", "--out", str(tmp_path / "e.gif")])
-    main(["compare", "--out", str(tmp_path)])
-    main(["demo", "--out", str(tmp_path), "--epochs", "1", "--centre-constant"])
-    assert [s[0] for s in seen] == ["eval", "record", "compare", "compare", "record"]
-    assert seen[0][1] is True and seen[1][1] is True
-    assert seen[2][1]["centre_constant"] is False  # off unless asked
-    assert seen[3][1]["centre_constant"] is True and seen[4][1] is True
+    main(["eval", str(tmp_path)])
+    assert lines == ["safegrasp: warning: entries [10] never varied\n"]
     assert warnings.formatwarning("w", UserWarning, "x.py", 1).startswith("x.py:1: ")

@@ -15,10 +15,17 @@ from safegrasp.logger import read_csv
 from safegrasp.train import TrainConfig, train
 
 
+@pytest.fixture(autouse=True)
+def _short_cloning(monkeypatch):
+    """200 cloning steps and one critic-only epoch, for speed."""
+    monkeypatch.setattr("safegrasp.demos.DEMO_ITERS", 200)
+    monkeypatch.setattr("safegrasp.train.CRITIC_WARMUP", 1)
+
+
 def _config(run_dir, epochs=1, **kw):
     """test_learning's small Lift run, flat, with two demonstration episodes."""
     base = replace(_lift_config(run_dir, epochs, policy="flat"), max_ep_len=60)
-    return replace(base, **{"demos": 2, "demo_iters": 200, "critic_warmup": 1, **kw})
+    return replace(base, **{"demos": 2, **kw})
 
 
 def test_demonstrations_label_with_the_clean_action_and_execute_a_noisy_one():
@@ -43,10 +50,10 @@ def test_a_run_starts_from_the_cloned_policy_and_counts_the_demo_steps(tmp_path)
 
 
 def test_a_run_with_demonstrations_resumes_without_repeating_them(tmp_path):
-    kw = {"demo_weight": 0.5, "demo_decay": 0.9}  # the rows come back from the checkpoint
-    train(_config(tmp_path / "full", epochs=3, **kw), progress=False)
-    train(_config(tmp_path / "part", epochs=2, **kw), progress=False)
-    train(_config(tmp_path / "part", epochs=3, **kw), resume=True, progress=False)
+    # the rows the cloning term uses come back from the checkpoint
+    train(_config(tmp_path / "full", epochs=3), progress=False)
+    train(_config(tmp_path / "part", epochs=2), progress=False)
+    train(_config(tmp_path / "part", epochs=3), resume=True, progress=False)
     full = (tmp_path / "full" / "progress.csv").read_text()
     assert full == (tmp_path / "part" / "progress.csv").read_text()
     assert "DemoError" in full.splitlines()[0]
@@ -57,7 +64,7 @@ def test_only_the_phases_that_start_fresh_are_fitted():
         "unused",
         env="safegrasp/PandaPlace-v0",
         policy="hierarchical",
-        start_holding=1.0,
+        curriculum={"holding": 1.0},
         max_ep_len=40,
         demos=1,
     )
@@ -85,7 +92,7 @@ def test_the_phases_a_run_reuses_are_not_cloned_even_when_they_learn(tmp_path):
         env="safegrasp/PandaPlace-v0",
         policy="hierarchical",
         init_from=str(tmp_path / "lift"),  # approach, grasp and lift; not frozen
-        start_holding=0.5,
+        curriculum={"holding": 0.5},
         demos=3,
     )
     train(place, progress=False)  # cloned, then one critic-only epoch
@@ -107,9 +114,7 @@ def _dims(cfg):
 
 def test_demonstrations_need_the_full_observation():
     with pytest.raises(ValueError, match="demos=3 needs a safegrasp env with obs_mode='full'"):
-        TrainConfig(demos=3)
-    bads = [{"demos": -1}, {"critic_warmup": 1.5}, {"demo_noise": -0.1}, {"demo_iters": 0}]
-    bads += [{"demo_weight": -1.0}, {"demo_decay": 1.5}]
-    for bad in bads:
+        TrainConfig(demos=3, obs_mode="paper", policy="flat")
+    for bad in [{"demos": -1}, {"demos": 1.5}]:
         with pytest.raises(ValueError, match=next(iter(bad))):
             TrainConfig(**bad)

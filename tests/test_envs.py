@@ -246,14 +246,12 @@ def test_a_near_start_puts_the_open_gripper_just_above_the_object():
     env = make(start_near=0.0)
     env.reset(seed=0)
     np.testing.assert_allclose(env.unwrapped.panda.ee_position(), (0.45, -0.25, 0.28), atol=2e-3)
-    env.unwrapped.set_start_near(1.0)  # the curriculum's schedule changes it between resets
+    env = make(start_near=1.0)
     env.reset(seed=0)
     offset = env.unwrapped.panda.ee_position() - env.unwrapped._grasp_target()
     assert np.all(offset >= low - 0.005) and np.all(offset <= high + 0.005), offset
     with pytest.raises(ValueError, match="start_near=1.5"):
         make(start_near=1.5)
-    with pytest.raises(ValueError, match="start_near=1.5"):
-        env.unwrapped.set_start_near(1.5)
 
 
 @pytest.mark.parametrize("task", ["lift", "place"])
@@ -274,31 +272,6 @@ def test_a_held_start_begins_with_a_validated_grip_just_off_the_table(task):
         assert u.grasped and u.geom.center[2] > bottom + 0.08  # a real grip: it lifts
     with pytest.raises(ValueError, match=r"start_near=0.6 \+ start_holding=0.5"):
         make(start_near=0.6, start_holding=0.5)
-
-
-def test_a_shelf_start_holds_the_object_above_the_shelf_and_letting_go_places_it():
-    from safegrasp.envs.starts import SHELF_LIFT, SHELF_START
-
-    env = make("safegrasp/PandaPlace-v0", start_shelf=1.0)
-    lay = env.unwrapped.config.layout
-    for seed in range(3):
-        obs, info = env.reset(seed=seed)
-        u = env.unwrapped
-        bottom = u.geom.center[2] - u.spec_obj.height / 2 - lay.shelf_height
-        offset = np.abs(u.geom.center[:2] - np.array(lay.cabinet_center))
-        assert u.grasped and info["phase"] in ("carry", "release")
-        assert np.all(offset <= np.array(SHELF_START) + 0.005), offset
-        assert SHELF_LIFT[0] / 2 < bottom < SHELF_LIFT[1] + 0.01, bottom
-        assert (u.steps, u.cost_total, info["retries"]) == (0, 0.0, 0)
-        for _ in range(15):  # open: it drops onto the shelf and comes to rest
-            _, _, term, _, info = env.step(np.array([0.0, 0.0, 0.0, -1.0]))
-            if term:
-                break
-        assert info["is_success"]
-    with pytest.raises(ValueError, match="start_shelf=0.5 needs the place task"):
-        make(start_shelf=0.5)
-    with pytest.raises(ValueError, match=r"start_holding=0.5 \+ start_shelf=0.6"):
-        make("safegrasp/PandaPlace-v0", start_holding=0.5, start_shelf=0.6)
 
 
 def test_a_route_start_holds_the_object_beside_the_cabinet_in_the_carry():
@@ -334,7 +307,7 @@ def test_an_air_start_holds_the_object_above_the_obstacle_at_its_drawn_point():
     for seed in range(6):
         _, info = env.reset(seed=seed)
         u = env.unwrapped
-        assert u.grasped and info["phase"] == "carry", (seed, info["phase"])
+        assert u.grasped and info["phase"] in ("carry", "release"), (seed, info["phase"])
         center = u.geom.center
         (xlo, xhi), (ylo, yhi), (zlo, zhi) = AIR_BOX
         assert xlo - 0.02 <= center[0] <= xhi + 0.02 and ylo - 0.02 <= center[1] <= yhi + 0.02
@@ -347,20 +320,17 @@ def test_an_air_start_holds_the_object_above_the_obstacle_at_its_drawn_point():
         make(start_air=0.5)
 
 
-def test_the_release_zone_is_the_goal_or_the_whole_shelf():
-    """Held 4-5 cm off the shelf's centre (shelf start, seed 2) the phase is still the
-    carry with ``release_zone`` goal and already the release with shelf; held outside
-    the cabinet it is the carry with either."""
-    phases = {}
-    for zone in ("goal", "shelf"):
-        _, info = make("safegrasp/PandaPlace-v0", start_shelf=1.0, release_zone=zone).reset(seed=2)
-        _, held = make("safegrasp/PandaPlace-v0", start_holding=1.0, release_zone=zone).reset(
-            seed=0
-        )
-        phases[zone] = (info["phase"], held["phase"])
-    assert phases == {"goal": ("carry", "carry"), "shelf": ("release", "carry")}, phases
-    with pytest.raises(ValueError, match="release_zone='box'"):
-        make("safegrasp/PandaPlace-v0", release_zone="box")
+def test_the_release_zone_is_the_shelf_inside_its_walls():
+    """Place's release begins over the shelf, the object's footprint 1 cm inside the
+    walls: 4.5 cm off the shelf's centre it is over it, outside the cabinet it is not."""
+    from safegrasp.envs.config import EnvConfig
+    from safegrasp.envs.phases import in_release_zone
+
+    cfg = EnvConfig(task="place")
+    centre = np.array(cfg.layout.cabinet_center)
+    assert in_release_zone(cfg, centre + [0.045, 0.0], 0.04)
+    assert not in_release_zone(cfg, centre + [0.09, 0.0], 0.04)  # its edge past the margin
+    assert not in_release_zone(cfg, centre + [0.0, -0.2], 0.04)  # outside the cabinet
 
 
 def test_the_place_funnel_has_its_own_weight():
@@ -493,75 +463,6 @@ def test_a_run_passes_its_joint_speed_limits_to_the_env():
         env = make_env(TrainConfig(joint_speed_limits=on))
         assert env.unwrapped.config.panda.joint_speed_limits is on
         env.close()
-
-
-def test_an_over_start_puts_the_open_hand_above_the_obstacle_between_start_and_object():
-    from safegrasp.envs.starts import over_box
-
-    env = make(start_over=1.0)
-    box = over_box(env.unwrapped.config)
-    assert box[2][0] > env.unwrapped.config.layout.obstacle_size[2]  # above the obstacle
-    points = []
-    for seed in range(6):
-        env.reset(seed=seed)
-        u = env.unwrapped
-        ee = u.panda.ee_position()
-        assert all(lo - 0.01 <= v <= hi + 0.01 for v, (lo, hi) in zip(ee, box, strict=True)), ee
-        _, _, _, _, info = env.step(np.zeros(4, dtype=np.float32))
-        assert info["phase"] == "approach" and info["cost"] == 0.0 and not u.grasped
-        points.append(ee)
-    assert np.ptp(np.array(points), axis=0).min() > 0.05, points  # drawn, not one point
-    with pytest.raises(ValueError, match=r"start_near=0.5 \+ .*start_over=0.6"):
-        make(start_near=0.5, start_over=0.6)
-
-
-def test_the_final_alignment_centres_the_open_hand_and_leaves_a_far_one_alone():
-    offsets = {}
-    for align in (0.0, 0.03):
-        env = make(start_near=1.0, align_grasp=align)
-        env.reset(seed=3)
-        u = env.unwrapped
-        for _ in range(3):  # down towards the grasp point, no horizontal command
-            env.step(np.array([0.0, 0.0, -0.5, -1.0], dtype=np.float32))
-        off = u.panda.ee_position()[:2] - u._grasp_target()[:2]
-        offsets[align] = float(np.hypot(*off))
-        env.close()
-    assert offsets[0.0] > 0.01 and offsets[0.03] < 0.004, offsets
-    far = [make(align_grasp=a) for a in (0.0, 0.03)]  # the paper's start: 30 cm away
-    obs = [e.reset(seed=1)[0] for e in far]
-    for _ in range(3):
-        obs = [e.step(np.array([0.2, 0.5, -0.3, -1.0], dtype=np.float32))[0] for e in far]
-    np.testing.assert_array_equal(obs[0], obs[1])
-    with pytest.raises(ValueError, match="align_grasp=0.5"):
-        make(align_grasp=0.5)
-
-
-def test_the_grasp_phase_holds_out_to_grasp_exit_once_entered():
-    def rise(grasp_exit):
-        """(distance, phase) per step of a hand led into the grasp phase, then raised."""
-        env = make(start_near=1.0, grasp_exit=grasp_exit)
-        env.reset(seed=3)
-        u, seen, info = env.unwrapped, [], {"phase": "approach"}
-        for _ in range(20):  # straight at the grasp point until the phase is grasp
-            a = np.clip((u._grasp_target() - u.panda.ee_position()) / 0.03, -1, 1)
-            info = env.step(np.array([*a, -1.0], dtype=np.float32))[4]
-            if info["phase"] == "grasp":
-                break
-        assert info["phase"] == "grasp"
-        for _ in range(8):  # up, 1.2 cm a step, the fingers open
-            info = env.step(np.array([0.0, 0.0, 0.4, -1.0], dtype=np.float32))[4]
-            d = float(np.linalg.norm(u.panda.ee_position() - u._grasp_target()))
-            seen.append((d, info["phase"]))
-        env.close()
-        return seen
-
-    one = rise(0.0)  # one boundary: approach again as soon as it is 3 cm off
-    assert all((phase == "grasp") == (d <= 0.03) for d, phase in one), one
-    held = rise(0.05)
-    assert all((phase == "grasp") == (d <= 0.05) for d, phase in held), held
-    assert any(0.03 < d <= 0.05 for d, _ in held) and max(d for d, _ in held) > 0.05, held
-    with pytest.raises(ValueError, match=r"grasp_exit=0.02 must be 0 \(off\) or in \[0.03"):
-        make(grasp_exit=0.02)
 
 
 def test_the_info_names_the_episodes_kind_of_start():

@@ -18,6 +18,7 @@ def _trained(tmp_path_factory, name: str, **fields):
     """A one-epoch run of ``TrainConfig`` with ``fields``, in a fresh directory ``name``."""
     run = tmp_path_factory.mktemp("runs") / name
     base = {"epochs": 1, "steps_per_epoch": 100, "max_ep_len": 50, "vector": "sync"}
+    base.update(policy="flat", obs_mode="paper", normalize_obs=False, curriculum={})
     train(
         TrainConfig(**{**base, **fields, "run_dir": str(run), "tensorboard": False}), progress=False
     )
@@ -153,13 +154,13 @@ def test_a_sampled_video_is_reproducible_and_differs_from_the_mean(tiny_run):
     assert sampled != returns(False)
 
 
-def test_an_evaluation_with_the_stall_retry_is_kept_apart_from_the_run_as_trained(
+def test_a_deployed_policy_retries_a_stalled_approach_and_each_setting_is_its_own_evaluation(
     tiny_run, monkeypatch, tmp_path
 ):
     import shutil
 
     import safegrasp.evaluate as ev
-    from safegrasp.evaluate import read_records
+    from safegrasp.evaluate import DEPLOY_RETRY_STALL, read_records
     from safegrasp.report.compare import ensure_run
     from safegrasp.train import load_config
 
@@ -174,18 +175,21 @@ def test_an_evaluation_with_the_stall_retry_is_kept_apart_from_the_run_as_traine
         return real(actor, cfg, name, *args, **kwargs)
 
     monkeypatch.setattr(ev, "run_episodes", recording)
-    result = evaluate(run, objects=["cube"], episodes=2, seed=5, retry_stall=15)
-    assert seen == [15] and result["retry_stall"] == 15
-    assert "retry of a stalled approach: after 15 steps" in (run / "eval.md").read_text()
-    # The run as trained (retry off) is another evaluation: run, not read back.
+    assert load_config(run).retry_stall == 0  # trained without the retry
+    result = evaluate(run, objects=["cube"], episodes=2, seed=5, retry_stall=0)
+    assert seen == [0] and result["retry_stall"] == 0
+    assert "retry of a stalled approach: off" in (run / "eval.md").read_text()
+    # The deployed default (the retry after 15 steps) is another evaluation: run, not read back.
     cfg = replace(load_config(run), run_dir=str(run))
     ensure_run(cfg, ["cube"], 2, eval_seed=5, progress=False)
-    assert seen == [15, 0]
-    assert json.loads((run / "eval.json").read_text())["retry_stall"] == 0
+    assert seen == [0, DEPLOY_RETRY_STALL] == [0, 15]
+    assert json.loads((run / "eval.json").read_text())["retry_stall"] == 15
+    assert "retry of a stalled approach: after 15 steps" in (run / "eval.md").read_text()
     recs = read_records(run / "episodes.jsonl")
     assert sorted(r["retry_stall"] for r in recs) == [0, 0, 15, 15]
-    evaluate(run, objects=["cube"], episodes=2, seed=5, retry_stall=15)  # read back
-    assert seen == [15, 0]
+    evaluate(run, objects=["cube"], episodes=2, seed=5)  # read back
+    ensure_run(cfg, ["cube"], 2, eval_seed=5, progress=False)  # done already
+    assert seen == [0, 15]
 
 
 def test_a_bad_stall_retry_for_evaluation_is_named(tiny_run):
@@ -202,24 +206,19 @@ def norm_run(tmp_path_factory):
     )
 
 
-def test_a_normalised_run_is_evaluated_with_its_constant_entries_centred_when_asked(
-    norm_run, tmp_path, monkeypatch
-):
-    """The object's sizes never vary in training, so as saved they leave the transfer
-    a warning; centred (``centre_constant``) they get a scale of 1, and those episodes
-    are kept apart from the ones as saved."""
+def test_a_normalised_run_acts_with_its_constant_entries_centred(norm_run, tmp_path, monkeypatch):
+    """The object's sizes never vary in training; a policy acts with them centred only
+    (a scale of 1), so another object's sizes reach it as centimetres."""
     import shutil
 
     import safegrasp.evaluate as ev
     from safegrasp.envs.observation import index
-    from safegrasp.evaluate import evaluated_records, read_records
-    from safegrasp.report.compare import ensure_run
-    from safegrasp.report.report import transfer
-    from safegrasp.train import load_config
 
     run = tmp_path / "norm"
     shutil.copytree(norm_run, run)
     sizes = [index("full")[f"object_size_{axis}"] for axis in "xyz"]
+    saved = load_checkpoint(run / "final.pt")["obs_norm"]["var"].numpy()
+    assert max(np.sqrt(saved[sizes] + 1e-8)) < 1e-3  # as trained: constant
     scales = []
     real = ev.run_episodes
 
@@ -229,60 +228,10 @@ def test_a_normalised_run_is_evaluated_with_its_constant_entries_centred_when_as
         return real(actor, *args, **kwargs)
 
     monkeypatch.setattr(ev, "run_episodes", recording)
-    with pytest.warns(UserWarning, match=r"entries \[.*\] never varied in training") as caught:
-        evaluate(run, objects=["tea_box"], episodes=1, seed=5)
-    named = str(caught[0].message).split("[")[1].split("]")[0]
-    assert set(sizes) <= {int(i) for i in named.split(",")}  # (and what the untrained
-    assert max(scales[0]) < 1e-3  # policy never moved: the fingers' forces, for one)
     with warnings.catch_warnings():
-        warnings.simplefilter("error")  # centred: nothing to warn about
-        result = evaluate(run, objects=["tea_box"], episodes=1, seed=5, centre_constant=True)
-        assert "constant in training centred only" in (run / "eval.md").read_text()
-        evaluate(run, objects=["cube"], episodes=1, seed=5)  # the training object alone
-    assert scales[1] == [1.0, 1.0, 1.0] and result["centre_constant"] is True
-    recs = read_records(run / "episodes.jsonl")
-    assert sorted((r["object"], r["centre_constant"]) for r in recs) == [
-        ("cube", False),
-        ("tea_box", False),
-        ("tea_box", True),
-    ]
-    evaluate(run, objects=["tea_box"], episodes=1, seed=5, centre_constant=True)  # read back
-    assert len(scales) == 3
-    # compare's evaluation as saved does not take the centred one for its own
-    cfg = replace(load_config(run), run_dir=str(run))
-    with pytest.warns(UserWarning):
-        ensure_run(cfg, ["tea_box"], 1, eval_seed=5, progress=False)
-    assert json.loads((run / "eval.json").read_text())["centre_constant"] is False
-    assert len(scales) == 3  # its episodes read back
-    # the report pools the last evaluation's episodes only, not every one on file
-    last = [(r["object"], r["centre_constant"]) for r in evaluated_records(run)]
-    assert last == [("tea_box", False)]
-    assert transfer([run])["tea_box"]["episodes"] == 1 and "cube" not in transfer([run])
-
-
-def test_the_transfer_benchmark_evaluates_each_run_both_ways_and_pools_them(
-    norm_run, tmp_path, monkeypatch, capsys
-):
-    import importlib.util
-    import shutil
-    import sys
-    from pathlib import Path
-
-    path = Path(__file__).parents[1] / "benchmarks" / "transfer_norm.py"
-    spec = importlib.util.spec_from_file_location("transfer_norm_benchmark", path)
-    bench = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(bench)
-    other = tmp_path / "other"
-    shutil.copytree(norm_run, other)
-    out, figure = tmp_path / "records.json", tmp_path / "fig.png"
-    argv = [str(norm_run), str(other), str(other), "--episodes", "1", "--out", str(out)]
-    monkeypatch.setattr(sys, "argv", ["transfer_norm.py", *argv, "--figure", str(figure)])
-    bench.main()
-    printed = capsys.readouterr().out
-    assert "All 2 runs pooled: 2 episodes per object" in printed  # (a run named twice: once)
-    saved = json.loads(out.read_text())["runs"][str(norm_run)]
-    assert set(saved) == {"as saved", "centred"} and len(saved["centred"]["teacup"]) == 1
-    assert figure.stat().st_size > 0 and not (norm_run / "episodes.jsonl").exists()
+        warnings.simplefilter("error")
+        evaluate(run, objects=["tea_box"], episodes=1, seed=5)
+    assert scales == [[1.0, 1.0, 1.0]]
 
 
 def test_the_route_trace_counts_the_same_touches_as_the_evaluation(tiny_run):

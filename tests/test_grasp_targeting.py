@@ -72,13 +72,3 @@ def test_the_guarded_descent_lets_the_fingers_down_only_around_the_object(world)
     np.testing.assert_allclose(guard_descent(far, g, p, 0.02, slide=0.05)[:2], far[:2])
 
 
-def test_the_final_alignment_moves_a_near_hand_onto_the_grasp_point_horizontally():
-    from safegrasp.grasp import align_to_grasp
-
-    grasp = np.array([0.5, 0.0, 0.02])
-    ee = grasp + [0.02, -0.01, 0.03]  # 2.2 cm off horizontally
-    target = ee + [0.0, 0.0, -0.01]
-    np.testing.assert_allclose(align_to_grasp(target, ee, grasp, 0.03), [0.5, 0.0, 0.04])
-    np.testing.assert_allclose(align_to_grasp(target, ee, grasp, 0.02), target)  # too far
-    far = grasp + [0.1, 0.0, 0.1]
-    np.testing.assert_allclose(align_to_grasp(far, far, grasp, 0.03), far)  # untouched

@@ -1,6 +1,5 @@
 """The runner end to end: a learning test that can fail, determinism, resume."""
 
-import json
 from dataclasses import replace
 
 import numpy as np
@@ -8,18 +7,19 @@ import pytest
 import toy_env
 
 from safegrasp.algos import PPOConfig
+from safegrasp.config import recipe
 from safegrasp.logger import read_csv
 from safegrasp.train import TrainConfig, train
 
 COST_LIMIT = 3.0
 
 
-def toy_config(algo, run_dir, epochs=40, seed=0, vector="sync", speed_ups=False):
-    """The toy's run: PID with gains that act within its 40 epochs; ``speed_ups`` turns
-    on ``numpy_rollout`` and ``ppo.fused_adam``."""
-    return TrainConfig(
+def toy_config(algo, run_dir, epochs=40, seed=0, vector="sync"):
+    """The toy's run (a flat policy on its raw observation, as for any Gymnasium id):
+    PID with gains that act within its 40 epochs."""
+    return replace(
+        recipe(toy_env.TOY_ID),
         algo=algo,
-        env=toy_env.TOY_ID,
         seed=seed,
         epochs=epochs,
         steps_per_epoch=400,
@@ -28,7 +28,6 @@ def toy_config(algo, run_dir, epochs=40, seed=0, vector="sync", speed_ups=False)
         vector=vector,
         run_dir=str(run_dir),
         tensorboard=False,
-        numpy_rollout=speed_ups,
         ppo=PPOConfig(
             cost_lim=COST_LIMIT,
             penalty_lr=0.2,
@@ -36,8 +35,7 @@ def toy_config(algo, run_dir, epochs=40, seed=0, vector="sync", speed_ups=False)
             train_pi_iters=20,
             train_v_iters=20,
             target_kl=0.05,
-            fused_adam=speed_ups,
-            **({"pid_kp": 0.5, "pid_ki": 0.1, "pid_kd": 0.1} if algo == "pid" else {}),
+            **({"pid_gains": (0.5, 0.1, 0.1)} if algo == "pid" else {}),
         ),
     )
 
@@ -51,7 +49,7 @@ def mean_cost(run_dir, warmup=10):
 
 
 def test_ppo_pays_the_cost_and_ppo_lagrangian_keeps_under_the_limit(tmp_path):
-    """Measured on 40 seeds (session 25): cPPO's mean cost over epochs 10-59 was 3.00-3.44
+    """Measured on 40 seeds (benchmarks/toy_seeds.py): cPPO's mean cost over epochs 10-59 was 3.00-3.44
     (mean 3.17, sd 0.08) against the limit of 3; PPO's, on 6 seeds, 9.8-10 over epochs 20-39."""
     train(toy_config("ppo", tmp_path / "ppo", epochs=60), progress=False)
     train(toy_config("cppo", tmp_path / "cppo", epochs=60), progress=False)
@@ -61,15 +59,8 @@ def test_ppo_pays_the_cost_and_ppo_lagrangian_keeps_under_the_limit(tmp_path):
     assert read_csv(tmp_path / "cppo" / "progress.csv")[-1]["Penalty"] > 0.5
 
 
-def test_ppo_lagrangian_with_the_speed_ups_keeps_the_limit_too(tmp_path):
-    """``numpy_rollout`` and ``ppo.fused_adam`` learn the toy as the default path does
-    (12 seeds, session 25: mean cost over epochs 10-59 of 3.10-3.19)."""
-    train(toy_config("cppo", tmp_path / "fast", epochs=60, speed_ups=True), progress=False)
-    assert 0.6 * COST_LIMIT <= mean_cost(tmp_path / "fast") <= 1.2 * COST_LIMIT
-
-
 def test_pid_lagrangian_also_respects_the_limit(tmp_path):
-    """Measured on 12 seeds (session 25): the mean cost over epochs 10-39 was 1.94-3.09.
+    """Measured on 12 seeds (benchmarks/toy_seeds.py): the mean cost over epochs 10-39 was 1.94-3.09.
     PID's proportional term keeps the cost at or below the limit, not about it."""
     train(toy_config("pid", tmp_path / "pid"), progress=False)
     assert mean_cost(tmp_path / "pid") <= 1.2 * COST_LIMIT
@@ -98,48 +89,10 @@ def test_resumed_run_equals_the_uninterrupted_one(tmp_path, vector):
     assert len(read_csv(tmp_path / "part" / "progress.csv")) == 6
 
 
-@pytest.mark.parametrize("vector", ["sync", "workers"])
-def test_the_bit_changing_speed_ups_make_a_run_of_their_own_that_resumes_exactly(tmp_path, vector):
-    """``numpy_rollout`` and ``ppo.fused_adam``: a run with them is deterministic and
-    resumes to the digit (the numpy policy's noise seeded per epoch), but is not the run
-    without them (what it learns: docs/results.md, session 24)."""
-
-    def cfg(name, epochs, fast=True):
-        return toy_config("cppo", tmp_path / name, epochs=epochs, vector=vector, speed_ups=fast)
-
-    train(cfg("full", 5), progress=False)
-    train(cfg("again", 5), progress=False)
-    train(cfg("part", 2), progress=False)
-    train(cfg("part", 5), resume=True, progress=False)
-    train(cfg("plain", 5, fast=False), progress=False)
-    full = (tmp_path / "full" / "progress.csv").read_text()
-    assert full == (tmp_path / "again" / "progress.csv").read_text()
-    assert full == (tmp_path / "part" / "progress.csv").read_text()
-    assert full != (tmp_path / "plain" / "progress.csv").read_text()
-    with pytest.raises(ValueError, match="numpy_rollout=1 must be true or false"):
-        replace(cfg("bad", 1), numpy_rollout=1)
-
-
-def test_a_concurrent_update_is_the_same_run_and_a_resume_may_switch_it(tmp_path):
-    """``concurrent_update`` changes how the update runs, not what it computes: two epochs
-    without it, resumed with it, give the run made with it throughout."""
-
-    def cfg(name, epochs, concurrent):
-        run = toy_config("cppo", tmp_path / name, epochs=epochs)
-        return replace(run, concurrent_update=concurrent)
-
-    train(cfg("on", 4, True), progress=False)
-    train(cfg("mixed", 2, False), progress=False)
-    train(cfg("mixed", 4, True), resume=True, progress=False)
-    on = (tmp_path / "on" / "progress.csv").read_text()
-    assert on == (tmp_path / "mixed" / "progress.csv").read_text()
-
-
-@pytest.mark.parametrize("numpy_rollout", [False, True])
-def test_the_workers_epoch_is_each_env_run_alone_then_merged(tmp_path, numpy_rollout):
+def test_the_workers_epoch_is_each_env_run_alone_then_merged(tmp_path):
     """``vector = "workers"``: each worker's share equals that env's epoch run here on its
     own (its seeds, its normaliser copy), and the buffer, the totals, the episodes and
-    the run's normaliser take every worker's part (with the numpy policy too)."""
+    the run's normaliser take every worker's part."""
     import torch
 
     from safegrasp.algos import PPOLagrangian
@@ -148,7 +101,7 @@ def test_the_workers_epoch_is_each_env_run_alone_then_merged(tmp_path, numpy_rol
     from safegrasp.train import _make_vector, make_env
 
     cfg = toy_config("cppo", tmp_path, epochs=1, vector="workers")
-    cfg = replace(cfg, normalize_obs=True, numpy_rollout=numpy_rollout)
+    cfg = replace(cfg, normalize_obs=True)
     torch.manual_seed(0)
     ac = PPOLagrangian(1, 1, "cppo", cfg.ppo).ac
     prior = cfg.normalizer(1)
@@ -214,18 +167,6 @@ def test_a_linked_source_run_is_the_same_source(tmp_path):
         check_same_run(replace(cfg, init_from=str(tmp_path / "other")), saved, tmp_path)
 
 
-def test_the_advantage_scope_counts_only_with_expert_networks(tmp_path):
-    from safegrasp.train import check_same_run
-
-    flat = _lift_config(tmp_path / "r", 1, policy="flat")
-    assert flat.ppo.adv_scope == "expert"  # the default; one network: the same as "batch"
-    batch = replace(flat.ppo, adv_scope="batch")
-    check_same_run(flat, replace(flat, ppo=batch).to_dict(), tmp_path)  # saved before the default
-    tree = replace(flat, policy="hierarchical")
-    with pytest.raises(ValueError, match="ppo"):
-        check_same_run(tree, replace(tree, ppo=batch).to_dict(), tmp_path)
-
-
 def test_a_finished_run_is_reused_only_for_its_own_config(tmp_path):
     from safegrasp.report.compare import ensure_run
 
@@ -276,6 +217,7 @@ def _lift_config(run_dir, epochs, policy="hierarchical"):
         vector="sync",
         run_dir=str(run_dir),
         tensorboard=False,
+        curriculum={},
         ppo=PPOConfig(train_pi_iters=5, train_v_iters=5),
     )
 
@@ -293,21 +235,6 @@ def test_a_hierarchical_run_saves_loads_and_resumes_like_a_flat_one(tmp_path):
     assert isinstance(policy.actor, ExpertGaussianActor) and policy.actor.log_std.shape == (3, 4)
     assert policy.normalizer.passthrough == [cfg.experts[1]]
     assert len(run_episodes(policy, cfg, "cube", episodes=1, seed=0)) == 1
-
-
-def test_grouped_phases_share_a_network_and_the_saved_config_rebuilds_it(tmp_path):
-    from safegrasp.evaluate import load_policy, run_episodes
-
-    cfg = replace(_lift_config(tmp_path / "g", 1), phase_groups=(0, 0, 1))
-    assert cfg.experts == (2, cfg.experts[1], (0, 0, 1))
-    train(cfg, progress=False)
-    policy, saved = load_policy(tmp_path / "g")
-    assert saved.phase_groups == (0, 0, 1) and policy.actor.log_std.shape == (2, 4)
-    assert len(run_episodes(policy, saved, "cube", episodes=1, seed=0)) == 1
-    with pytest.raises(ValueError, match=r"phase_groups=\[0, 1\] must give each of the phases"):
-        replace(cfg, phase_groups=(0, 1))
-    with pytest.raises(ValueError, match="needs policy='hierarchical'"):
-        replace(cfg, policy="flat")
 
 
 def test_raw_column_moves_a_scaled_entry_into_the_first_layer():
@@ -431,8 +358,9 @@ def test_reward_weights_reach_the_env_and_survive_the_saved_config(tmp_path):
     from safegrasp.envs.config import RewardConfig
     from safegrasp.train import make_env
 
-    cfg = TrainConfig.from_dict({"reward": {"precision": 1.0, "precision_scale": 0.05}})
-    assert cfg.reward == RewardConfig(precision=1.0, precision_scale=0.05)
+    cfg = TrainConfig.from_dict({"reward": {"precision": 2.0, "push": -1.0}})
+    assert cfg.reward == replace(TrainConfig().reward, precision=2.0, push=-1.0)  # on the recipe's
+    assert cfg.reward != RewardConfig(precision=2.0, push=-1.0)
     assert make_env(cfg).unwrapped.config.reward == cfg.reward
     assert TrainConfig.from_dict(cfg.to_dict()) == cfg
     with pytest.raises(ValueError, match=r"unknown reward option\(s\) \['precison'\]"):
@@ -441,123 +369,26 @@ def test_reward_weights_reach_the_env_and_survive_the_saved_config(tmp_path):
         TrainConfig.from_dict({"reward": {"precision_scale": 0.0}})
 
 
-def test_a_run_saved_before_the_reward_field_still_resumes(tmp_path):
-    from safegrasp.train import check_same_run
-
-    cfg = TrainConfig(run_dir=str(tmp_path))
-    old = cfg.to_dict()
-    del old["reward"]
-    check_same_run(cfg, old, tmp_path)  # defaults fill the missing field
-    with pytest.raises(ValueError, match="reward"):
-        check_same_run(cfg, {**old, "reward": {"precision": 2.0}}, tmp_path)
-
-
 def test_the_start_curriculum_is_for_training_only():
     from safegrasp.train import make_env
 
-    cfg = TrainConfig(
-        env="safegrasp/PandaPlace-v0", start_near=0.5, start_holding=0.25, start_shelf=0.125
-    )
+    cfg = TrainConfig(env="safegrasp/PandaPlace-v0", curriculum={"near": 0.5, "air": 0.25})
     trained, shown = make_env(cfg, training=True).unwrapped, make_env(cfg).unwrapped
-    names = ("start_near", "start_holding", "start_shelf")
-    assert [getattr(trained.config, n) for n in names] == [0.5, 0.25, 0.125]
+    names = ("start_near", "start_holding", "start_air")
+    assert [getattr(trained.config, n) for n in names] == [0.5, 0.0, 0.25]
     assert [getattr(shown.config, n) for n in names] == [0.0, 0.0, 0.0]  # eval, videos
     with pytest.raises(ValueError, match="start_near"):
-        TrainConfig(start_near=-0.1)
-    with pytest.raises(ValueError, match="start_shelf=0.5 needs the place task"):
-        TrainConfig(start_shelf=0.5)
+        TrainConfig(curriculum={"near": -0.1})
+    with pytest.raises(ValueError, match=r"unknown curriculum start\(s\) \['over'\]"):
+        TrainConfig(curriculum={"over": 0.2})
+    with pytest.raises(ValueError, match="start_air=0.5 needs the place task"):
+        TrainConfig(curriculum={"air": 0.5})
     guarded = make_env(TrainConfig(guard_descent=0.02, guard_slide=0.05)).unwrapped.config
     assert (guarded.guard_descent, guarded.guard_slide) == (0.02, 0.05)  # evaluation has it too
     with pytest.raises(ValueError, match="guard_descent=-1"):
         TrainConfig(guard_descent=-1)
-    aided = make_env(TrainConfig(align_grasp=0.03, auto_close=True)).unwrapped.config
-    assert (aided.align_grasp, aided.grip.auto_close) == (0.03, True)  # evaluation too
-    over = TrainConfig(start_over=0.2)  # a start curriculum: training envs only
-    assert make_env(over, training=True).unwrapped.config.start_over == 0.2
-    assert make_env(over).unwrapped.config.start_over == 0.0
-
-
-def test_an_annealed_start_curriculum_reaches_the_training_envs(tmp_path, monkeypatch):
-    from safegrasp.envs.core import SafeGraspEnv
-
-    seen = []
-    original = SafeGraspEnv.set_start_near
-
-    def record(self, p):
-        seen.append(p)
-        original(self, p)
-
-    monkeypatch.setattr(SafeGraspEnv, "set_start_near", record)
-    cfg = TrainConfig(
-        start_near=1.0,
-        start_near_end=0.0,
-        epochs=3,
-        steps_per_epoch=8,
-        max_ep_len=4,
-        vector="sync",
-        run_dir=str(tmp_path),
-        tensorboard=False,
-    )
-    assert [cfg.start_near_at(e) for e in range(3)] == [1.0, 0.5, 0.0]
-    assert TrainConfig(start_near=0.3).start_near_at(99) == 0.3  # no schedule: constant
-    train(cfg, progress=False)
-    assert [r["StartNear"] for r in read_csv(tmp_path / "progress.csv")] == [1.0, 0.5, 0.0]
-    assert seen == [1.0, 1.0, 0.5, 0.5, 0.0, 0.0]  # both envs, every epoch
-    with pytest.raises(ValueError, match="start_near=2"):
-        TrainConfig(start_near_end=2.0)
-
-
-def test_the_shipped_curriculum_configs_load():
-    from pathlib import Path
-
-    configs = Path(__file__).parent.parent / "configs"
-    cfg = TrainConfig.from_file(configs / "lift_curriculum.toml")
-    assert (cfg.start_near, cfg.reward.low_approach, cfg.ppo.log_std_init) == (0.5, 0.0, -1.0)
-    assert cfg.ppo.gamma == PPOConfig().gamma  # everything else stays the paper's
-    place = TrainConfig.from_file(configs / "place_curriculum.toml")
-    assert place.env == "safegrasp/PandaPlace-v0" and place.max_ep_len == 150
-    assert (place.reward, place.ppo) == (cfg.reward, cfg.ppo)
-    assert (place.start_near, place.start_holding) == (0.3, 0.4)
-    hold = TrainConfig.from_file(configs / "lift_hold.toml")
-    assert replace(hold, start_near=0.5, start_holding=0.0) == cfg  # only the starts differ
-    pick = TrainConfig.from_file(configs / "pick_place.toml")  # Lift in Place's scene
-    assert replace(pick, layout="", goal_after_grip=False) == hold
-    route = TrainConfig.from_file(configs / "place_route.toml")
-    reuse = TrainConfig.from_file(configs / "place_reuse.toml")
-    ppo = {"mean_penalty": 0.0, "penalty_init": 1.0, "reward_scale": 1.0}
-    ppo = replace(reuse.ppo, **ppo, adv_scope="expert")  # reuse keeps sessions 9-11's "batch"
-    reward = replace(reuse.reward, place_height=route.reward.place_height)
-    assert replace(reuse, policy="flat", goal_after_grip=False, ppo=ppo, reward=reward) == route
-    place_bc = TrainConfig.from_file(configs / "place_demos.toml")
-    held = {"start_near": 0.0, "start_air": 0.2, "hold_drift": 0.02}  # session 11's options
-    bc = {"demos": 100, "critic_warmup": 5}  # session 12's, with the per-phase advantages
-    assert place_bc == replace(reuse, **held, **bc, ppo=replace(reuse.ppo, adv_scope="expert"))
-    dapg = TrainConfig.from_file(configs / "place_dapg.toml")  # session 13's: the cloning kept on
-    assert dapg == replace(place_bc, demo_weight=1.0)
-    over = TrainConfig.from_file(configs / "lift_over.toml")  # session 17's remedies
-    assert over == replace(hold, start_near=0.3, start_over=0.2)
-    guard = TrainConfig.from_file(configs / "lift_guard.toml")
-    assert guard == replace(hold, guard_descent=0.02, policy="hierarchical")
-    slide = TrainConfig.from_file(configs / "lift_slide.toml")  # session 19's
-    reward = replace(guard.reward, task_precision=1.0)
-    assert slide == replace(guard, guard_slide=0.05, auto_close=True, reward=reward)
-    lim1 = TrainConfig.from_file(configs / "lift_slide_lim1.toml")  # session 20's
-    assert lim1 == replace(slide, ppo=replace(slide.ppo, cost_lim=1.0))
-    align = TrainConfig.from_file(configs / "lift_align.toml")
-    assert align == replace(hold, align_grasp=0.03)
-    grasp = TrainConfig.from_file(configs / "lift_grasp.toml")
-    assert grasp == replace(align, auto_close=True)
-
-
-def test_per_dimension_log_std_survives_the_saved_config(tmp_path):
-    from safegrasp.train import check_same_run
-
-    cfg = TrainConfig(run_dir=str(tmp_path), ppo=PPOConfig(log_std_init_dims=(-1, -1, -1, 0)))
-    saved = json.loads(json.dumps(cfg.to_dict()))  # as config.json holds it
-    assert TrainConfig.from_dict(saved) == cfg
-    old = TrainConfig(run_dir=str(tmp_path)).to_dict()
-    del old["ppo"]["log_std_init_dims"]  # a run saved before the field
-    check_same_run(TrainConfig(run_dir=str(tmp_path)), old, tmp_path)
+    aided = make_env(TrainConfig(auto_close=True)).unwrapped.config
+    assert aided.grip.auto_close  # evaluation too
 
 
 def test_the_reward_scale_reaches_the_learner_and_not_the_statistics():
@@ -625,38 +456,3 @@ def test_a_resume_removes_the_temporaries_a_killed_writer_left(tmp_path):
     train(toy_config("ppo", tmp_path / "run", epochs=2), resume=True, progress=False)
     assert not stale.exists()
     assert len(read_csv(tmp_path / "run" / "progress.csv")) == 2
-
-
-def test_the_layout_constraint_takes_only_the_layout_starts_costs():
-    import torch
-
-    from safegrasp.algos import PPOLagrangian
-    from safegrasp.algos.buffer import RolloutBuffer
-    from safegrasp.rollout import collect_epoch
-    from safegrasp.train import _make_vector, constrained_costs
-
-    def epoch(cfg):
-        envs = _make_vector(cfg)
-        torch.manual_seed(0)
-        obs_dim = int(np.prod(envs.single_observation_space.shape))
-        act_dim = int(np.prod(envs.single_action_space.shape))
-        learner = PPOLagrangian(obs_dim, act_dim, "cppo", cfg.ppo)
-        buf = RolloutBuffer(cfg.steps_per_epoch // cfg.num_envs, cfg.num_envs, obs_dim, act_dim)
-        totals = {"steps": 0, "cost": 0.0, "faults": 0}
-        episodes = collect_epoch(cfg, envs, learner.ac, buf, 0, totals)
-        envs.close()
-        return episodes
-
-    lift = TrainConfig(
-        obs_mode="full", max_ep_len=10, steps_per_epoch=120, vector="sync", start_near=0.5
-    )
-    episodes = epoch(replace(lift, constrain="layout"))
-    assert set(episodes["start"]) == {"layout", "near"}, episodes["start"]
-    pairs = zip(episodes["cost"], episodes["start"], strict=True)
-    layout = [cost for cost, kind in pairs if kind == "layout"]
-    assert constrained_costs(replace(lift, constrain="layout"), episodes) == layout
-    assert constrained_costs(lift, episodes) == episodes["cost"]  # "all", the reference's
-    toy = epoch(toy_config("cppo", "unused", epochs=1))  # an env that names no start
-    assert set(toy["start"]) == {"layout"}
-    with pytest.raises(ValueError, match="constrain='near'; allowed"):
-        TrainConfig(constrain="near")

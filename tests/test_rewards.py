@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from safegrasp.envs.config import RewardConfig
+from safegrasp.envs.config import DISTANCE_CAP, RewardConfig
 from safegrasp.envs.rewards import (
     PHASE_TERMS,
     ContactMemory,
@@ -39,8 +39,8 @@ def terms_of(cfg, mem=None, **signals):
 
 
 def test_distance_terms_are_capped():
-    cfg = RewardConfig(distance_weight=10.0, distance_cap=5.0)
-    assert terms_of(cfg, approach=2.0)["approach"] == -5.0
+    cfg = RewardConfig(distance_weight=10.0)
+    assert terms_of(cfg, approach=2.0)["approach"] == -DISTANCE_CAP == -5.0
     assert terms_of(cfg, approach=0.1)["approach"] == pytest.approx(-1.0)
     assert terms_of(cfg, task=0.05)["task"] == pytest.approx(-0.5)
 

@@ -58,22 +58,6 @@ def test_restart_skips_finished_runs_and_reruns_a_half_finished_one(tmp_path):
     assert (specs[1].config.path / "eval.json").is_file()
 
 
-def test_a_sweep_evaluates_with_the_constant_entries_centred_when_asked(tmp_path):
-    tiny = {**TINY, "algos": ["ppo"], "obs_mode": "full", "normalize_obs": True}
-    [spec] = expand({**tiny, "centre_constant": True}, tmp_path)
-    assert spec.centre_constant is True
-    run_sweep([spec], tmp_path, max_parallel=1, echo=lambda *_: None)
-    evaluated = json.loads((spec.config.path / "eval.json").read_text())
-    assert evaluated["centre_constant"] is True
-    # the same sweep without it: that run's evaluation is not this one's
-    [plain] = expand(tiny, tmp_path)
-    assert spec.finished() and not plain.finished()
-    again = run_sweep([plain], tmp_path, max_parallel=1, echo=lambda *_: None)
-    assert not again[0].get("skipped") and plain.finished()
-    with pytest.raises(ValueError, match="centre_constant='yes' must be true or false"):
-        expand({**tiny, "centre_constant": "yes"}, tmp_path)
-
-
 def test_a_failing_run_is_reported_and_the_rest_finish(tmp_path):
     specs = expand(
         {**TINY, "algos": ["ppo"], "env": ["safegrasp/PandaLift-v0", "NoSuchEnv-v0"]}, tmp_path

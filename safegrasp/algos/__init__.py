@@ -7,14 +7,13 @@ Nothing here knows the environment: any Gymnasium env that puts a cost in
 from safegrasp.algos.buffer import RolloutBuffer, compute_gae
 from safegrasp.algos.config import ALGOS, PPOConfig
 from safegrasp.algos.lagrange import FrozenPenalty, Lagrange, PIDLagrange
-from safegrasp.algos.networks import ActorCritic, ArrayPolicy, GaussianActor, make_actor
+from safegrasp.algos.networks import ActorCritic, GaussianActor, make_actor
 from safegrasp.algos.normalizer import NormalizedActor, RunningNormalizer
 from safegrasp.algos.ppo import PPOLagrangian, policy_loss
 
 __all__ = [
     "ALGOS",
     "ActorCritic",
-    "ArrayPolicy",
     "FrozenPenalty",
     "GaussianActor",
     "Lagrange",

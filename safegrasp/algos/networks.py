@@ -5,7 +5,6 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-import numpy as np
 import torch
 import torch.nn.functional as F
 from torch import nn
@@ -309,86 +308,3 @@ class ActorCritic(nn.Module):
         if nets is None:
             return self.v(obs).squeeze(-1), self.vc(obs).squeeze(-1)
         return run_mlp(nets[2], obs).squeeze(-1), run_mlp(nets[3], obs).squeeze(-1)
-
-
-def _array_layers(net: nn.Module) -> list[tuple[np.ndarray, np.ndarray]]:
-    """The (weight transposed, bias) of each linear layer of an :func:`mlp`, as arrays."""
-    return [
-        (layer.weight.detach().numpy().T.copy(), layer.bias.detach().numpy().copy())
-        for layer in net
-        if type(layer) is nn.Linear
-    ]
-
-
-def _array_mlp(layers: list[tuple[np.ndarray, np.ndarray]], x: np.ndarray) -> np.ndarray:
-    """:func:`run_mlp` in numpy: the layers of :func:`_array_layers`, tanh between them."""
-    for i, (weight, bias) in enumerate(layers):
-        x = x @ weight + bias
-        if i < len(layers) - 1:
-            x = np.tanh(x)
-    return x
-
-
-class ArrayPolicy:
-    """A numpy copy of an :class:`ActorCritic` for the rollouts' steps
-    (``TrainConfig.numpy_rollout``): :meth:`ActorCritic.step` and
-    :meth:`~ActorCritic.values` with the same interface (tensors in and out; no
-    deterministic step: evaluation acts with the torch networks), computed by numpy on
-    float32 arrays, the action noise drawn from ``rng``.
-
-    A step of torch's tiny networks is mostly the cost of calling its ops, and numpy's
-    calls cost less: a step of the policy in 0.3-0.4 of the time
-    (``benchmarks/learner_speed.py``). The same networks and distribution, not the same
-    bits: the products and tanh round differently (about 1e-7; tested to agree to 1e-5)
-    and the noise comes from another generator, so a run with it is not the same run as
-    one without."""
-
-    def __init__(self, ac: ActorCritic, rng: np.random.Generator) -> None:
-        members = ac._members or ((ac.pi.mu, ac.v, ac.vc),)
-        self.nets = [tuple(_array_layers(net) for net in nets) for nets in members]
-        log_std = ac.pi.log_std.detach().numpy().reshape(len(self.nets), -1).astype(np.float32)
-        self.std = np.exp(log_std)
-        # the Gaussian's log density is -(a - mean)^2 / two_var - log_norm
-        self.two_var = 2 * self.std**2
-        self.log_norm = log_std + np.float32(math.log(math.sqrt(2 * math.pi)))
-        self.column, self.table = (ac.v.column, ac.v.table) if ac._members else (None, ())
-        self.rng = rng
-
-    def _expert(self, row: np.ndarray) -> int:
-        if self.column is None:
-            return 0
-        k = row_expert(float(row[0, self.column]), len(self.nets), self.table)
-        if k is None:
-            raise ValueError(f"observation entry {self.column} is {row[0, self.column]}: no expert")
-        return k
-
-    def _critics(self, k: int, row: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        _, v, vc = self.nets[k]
-        return _array_mlp(v, row)[:, 0], _array_mlp(vc, row)[:, 0]
-
-    def _step(self, row: np.ndarray) -> tuple[np.ndarray, ...]:
-        k = self._expert(row)
-        mean = _array_mlp(self.nets[k][0], row)
-        act = mean + self.std[k] * self.rng.standard_normal(mean.shape, dtype=np.float32)
-        logp = (-((act - mean) ** 2) / self.two_var[k] - self.log_norm[k]).sum(-1)
-        return act, logp, *self._critics(k, row)
-
-    def _values(self, row: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        return self._critics(self._expert(row), row)
-
-    @staticmethod
-    def _rows(fn, obs: torch.Tensor) -> tuple[torch.Tensor, ...]:
-        """``fn`` on each row of ``obs`` (each with its expert's networks), as tensors."""
-        x = obs.numpy()
-        if x.shape[0] == 1:  # a worker's step
-            return tuple(torch.from_numpy(part) for part in fn(x))
-        parts = zip(*(fn(x[i : i + 1]) for i in range(x.shape[0])), strict=True)
-        return tuple(torch.from_numpy(np.concatenate(part)) for part in parts)
-
-    def step(self, obs: torch.Tensor) -> tuple[torch.Tensor, ...]:
-        """Action, its log-probability and both values at ``obs`` (batch, obs_dim)."""
-        return self._rows(self._step, obs)
-
-    def values(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """Reward and cost values at ``obs``."""
-        return self._rows(self._values, obs)

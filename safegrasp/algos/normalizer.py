@@ -10,9 +10,10 @@ training object's three sizes) ends with a variance of about ``1e-4 / steps``,
 so its scale is ``sqrt(eps)``, 1e-4: another object's size a few centimetres
 away arrives hundreds of standard deviations off, clipped to ``clip``, in an
 input the policy only ever saw at 0, and zero-shot transfer fails in the
-approach. :meth:`RunningNormalizer.centre_constant` (``safegrasp eval
---centre-constant``) gives such entries a scale of 1 at evaluation: the training
-object still sees about 0 there, another one its difference in metres.
+approach. :meth:`RunningNormalizer.centre_constant`, which every trained policy's
+loading calls (``safegrasp.evaluate.load_policy``), gives such entries a scale of 1:
+the training object still sees about 0 there, another one its difference in metres.
+(Centring them in training too transferred worse: docs/results.md.)
 """
 
 from __future__ import annotations

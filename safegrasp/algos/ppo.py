@@ -1,14 +1,14 @@
 """PPO-Clip and its Lagrangian variants in one learner.
 
 PPO is PPO-Lagrangian with the multiplier frozen at zero, so a comparison of
-the two isolates the constraint (DESIGN.md, "Learning"). One epoch's update,
+the two isolates the constraint. One epoch's update,
 as in safety-starter-agents:
 
 1. the multiplier takes its step on the epoch's mean episode cost J_c
    (skipped when no episode finished in the epoch);
 2. up to ``train_pi_iters`` full-batch steps on the policy loss, stopping
    early once the mean KL from the rollout policy exceeds
-   ``kl_stop_factor * target_kl``;
+   ``KL_STOP_FACTOR * target_kl``;
 3. ``train_v_iters`` full-batch steps on the reward and cost critics.
 
 The policy and the two critics share no parameter, optimiser state or random
@@ -18,19 +18,24 @@ steps (``concurrent``): the same parameters to the bit as one after the other
 (tested), in 0.7-0.8 of the time when a second core is free, as it is during the
 update (the env workers wait for it). Each critic has its own Adam, the same
 elementwise steps as one Adam over both; a checkpoint holds them as that one
-(``vf_opt``), the layout of the runs trained before.
+(``vf_opt``).
+
+The reward advantages are standardised (and the cost advantages centred) within
+each expert network's rows, as the paper's separate per-phase learners would: with
+one standardisation over the batch, a phase whose advantages are small beside
+another's takes steps a tenth the size. For a flat policy (one network) this is the
+reference's batch-wide standardisation.
 """
 
 from __future__ import annotations
 
-from collections import deque
 from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import torch
 
-from safegrasp.algos.config import ALGOS, PPOConfig
+from safegrasp.algos.config import ALGOS, KL_STOP_FACTOR, MEAN_LIMIT, PID_EMA, PID_MAX, PPOConfig
 from safegrasp.algos.lagrange import FrozenPenalty, Lagrange, PIDLagrange
 from safegrasp.algos.networks import ActorCritic, expert_index
 
@@ -42,22 +47,18 @@ def policy_loss(
 
     objective = (clipped reward surrogate + ent_reg * entropy - penalty * cost surrogate)
                 / (1 + penalty) - mean_penalty * excess
-    with ``excess`` the batch mean of ``sum((|mean| - mean_limit)_+^2)`` (0 by default).
+    with ``excess`` the batch mean of ``sum((|mean| - MEAN_LIMIT)_+^2)`` (0 by default).
     """
     dist = ac.pi.distribution(batch["obs"])
     logp = dist.log_prob(batch["act"]).sum(-1)
     ratio = torch.exp(logp - batch["logp"])
     clipped = torch.clamp(ratio, 1 - cfg.clip_ratio, 1 + cfg.clip_ratio)
     surr_adv = torch.min(ratio * batch["adv"], clipped * batch["adv"]).mean()
-    if cfg.cost_surrogate == "clipped":
-        # Pessimistic for the cost: the larger of the two estimates.
-        surr_cost = torch.max(ratio * batch["cadv"], clipped * batch["cadv"]).mean()
-    else:
-        surr_cost = (ratio * batch["cadv"]).mean()
+    surr_cost = (ratio * batch["cadv"]).mean()
     entropy = dist.entropy().sum(-1).mean()
     objective = (surr_adv + cfg.ent_reg * entropy - penalty * surr_cost) / (1.0 + penalty)
     if cfg.mean_penalty:
-        excess = torch.relu(dist.mean.abs() - cfg.mean_limit).pow(2).sum(-1).mean()
+        excess = torch.relu(dist.mean.abs() - MEAN_LIMIT).pow(2).sum(-1).mean()
         objective = objective - cfg.mean_penalty * excess
     with torch.no_grad():
         kl = (batch["logp"] - logp).mean()
@@ -88,9 +89,7 @@ def make_multiplier(algo: str, cfg: PPOConfig):
     if algo == "cppo":
         return Lagrange(cfg.cost_lim, cfg.penalty_init, cfg.penalty_lr)
     if algo == "pid":
-        return PIDLagrange(
-            cfg.cost_lim, cfg.pid_kp, cfg.pid_ki, cfg.pid_kd, cfg.pid_ema, cfg.pid_max
-        )
+        return PIDLagrange(cfg.cost_lim, *cfg.pid_gains, PID_EMA, PID_MAX)
     raise ValueError(f"unknown algorithm {algo!r}; choose one of {list(ALGOS)}")
 
 
@@ -152,22 +151,19 @@ class PPOLagrangian:
             obs_dim,
             act_dim,
             self.cfg.hidden_sizes,
-            self.cfg.initial_log_std,
+            self.cfg.log_std_init,
             experts,
             expert_column,
             expert_table,
         )
         # foreach: Adam's multi-tensor step, which torch uses by default only on a GPU.
         # On the CPU it gives the same parameters to the bit as the per-tensor loop
-        # (tested) and makes an update of the hierarchical policy about 10% faster;
-        # fused_adam: the fused kernel, faster again but not the same bits.
-        kind = {"fused": True} if self.cfg.fused_adam else {"foreach": True}
-        self.pi_opt = torch.optim.Adam(self.ac.pi.parameters(), lr=self.cfg.pi_lr, **kind)
+        # (tested) and makes an update of the hierarchical policy about 10% faster.
+        self.pi_opt = torch.optim.Adam(self.ac.pi.parameters(), lr=self.cfg.pi_lr, foreach=True)
         self.critic_opts = [
-            torch.optim.Adam(critic.parameters(), lr=self.cfg.vf_lr, **kind)
+            torch.optim.Adam(critic.parameters(), lr=self.cfg.vf_lr, foreach=True)
             for critic in (self.ac.v, self.ac.vc)
         ]
-        self.cost_history: deque[float] = deque(maxlen=self.cfg.cost_window)
 
     def freeze_experts(self, experts: list[int]) -> None:
         """Keep the policy of each of ``experts`` (their mean networks and log stds) as it
@@ -183,10 +179,10 @@ class PPOLagrangian:
 
     def adv_groups(self, obs: np.ndarray) -> np.ndarray | None:
         """The groups :meth:`RolloutBuffer.finish` standardises advantages within, for
-        observations ``obs`` (..., obs_dim): each row's expert with ``adv_scope``
-        "expert" and expert networks, else None (the whole batch)."""
+        observations ``obs`` (..., obs_dim): each row's expert network, or None (the
+        whole batch) for a policy of one network."""
         pi = self.ac.pi
-        if self.cfg.adv_scope != "expert" or not hasattr(pi.mu, "members"):
+        if not hasattr(pi.mu, "members"):
             return None
         count = len(pi.mu.members)
         return expert_index(torch.as_tensor(obs), pi.mu.column, count, pi.mu.table).numpy()
@@ -230,9 +226,7 @@ class PPOLagrangian:
         and the multiplier learn. ``demos`` adds its rows' :func:`demo_error`, weighted, to
         every policy step's loss (behaviour cloning alongside PPO, as DAPG does)."""
         if episode_costs:
-            self.cost_history.append(float(np.mean(episode_costs)))
-        if self.cost_history and episode_costs:
-            self.multiplier.update(float(np.mean(self.cost_history)))
+            self.multiplier.update(float(np.mean(episode_costs)))
         penalty = self.penalty
 
         if self.concurrent:
@@ -265,7 +259,7 @@ class PPOLagrangian:
         for i in range(stop_iter):
             self.pi_opt.zero_grad()
             loss, info = policy_loss(self.ac, batch, penalty, cfg)
-            if info["KL"] > cfg.kl_stop_factor * cfg.target_kl:
+            if info["KL"] > KL_STOP_FACTOR * cfg.target_kl:
                 stop_iter = i
                 break
             if demos is not None:
@@ -295,13 +289,12 @@ class PPOLagrangian:
             return loss()
 
     def state_dict(self) -> dict:
-        """Everything needed to resume: networks, optimisers, multiplier, cost history."""
+        """Everything needed to resume: networks, optimisers and multiplier."""
         return {
             "ac": self.ac.state_dict(),
             "pi_opt": self.pi_opt.state_dict(),
             "vf_opt": joined_state([opt.state_dict() for opt in self.critic_opts]),
             "multiplier": self.multiplier.state_dict(),
-            "cost_history": list(self.cost_history),
         }
 
     def load_state_dict(self, state: dict) -> None:
@@ -312,5 +305,3 @@ class PPOLagrangian:
         for opt, part in zip(self.critic_opts, critics, strict=True):
             opt.load_state_dict(part)
         self.multiplier.load_state_dict(state["multiplier"])
-        self.cost_history.clear()
-        self.cost_history.extend(state["cost_history"])

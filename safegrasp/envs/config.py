@@ -10,7 +10,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, fields
 
-from safegrasp.envs.phases import NEAR_GRASP
 from safegrasp.grasp import PROCESSES
 from safegrasp.grasp.gripping import GripConfig
 from safegrasp.grasp.validation import ValidationConfig
@@ -20,17 +19,8 @@ from safegrasp.sim.world import PhysicsConfig
 
 TASKS = ("reach", "lift", "place")
 OBS_MODES = ("paper", "full")
-START_OPTIONS = (
-    "start_near",
-    "start_holding",
-    "start_shelf",
-    "start_route",
-    "start_air",
-    "start_over",
-)
+START_OPTIONS = ("start_near", "start_holding", "start_route", "start_air")
 """The start-state curricula (:mod:`safegrasp.envs.starts`): probabilities of one draw."""
-RELEASE_ZONES = ("goal", "shelf")
-"""Where Place's release phase may begin (``EnvConfig.release_zone``)."""
 
 Vec2 = tuple[float, float]
 Vec3 = tuple[float, float, float]
@@ -89,6 +79,15 @@ LAYOUTS = {"lift": LIFT_LAYOUT, "place": PLACE_LAYOUT}
 scene (Lift in Place's: the pick of Place, without the cabinet)."""
 
 
+DISTANCE_CAP = 5.0
+"""The distance terms are ``-min(distance_weight * dis, DISTANCE_CAP)`` (the paper's 5)."""
+PREGRASP_HEIGHT = 0.05
+"""Height (m) above the grasp point from which coming down is free (see
+:func:`safegrasp.envs.rewards.approach_distance`)."""
+SLIP_STEPS = 3
+"""Steps of one-finger contact before it counts as persistent slip."""
+
+
 @dataclass(frozen=True)
 class RewardConfig:
     """Weights of the paper's multi-step dense reward (§5.1), all named.
@@ -103,14 +102,9 @@ class RewardConfig:
 
     distance_weight: float = 1.0
     """Per metre of remaining distance; the paper's 0.1 with distance in cm."""
-    distance_cap: float = 5.0
-    """The distance term is ``-min(distance_weight * dis, distance_cap)`` (paper: 5)."""
-    pregrasp_height: float = 0.05
-    """Height (m) above the grasp point from which coming down is free (see
-    :func:`safegrasp.envs.rewards.approach_distance`)."""
     low_approach: float = 2.0
     """Extra distance per metre of horizontal offset at the grasp point's height
-    (fading to 0 at ``pregrasp_height``): the approach from above."""
+    (fading to 0 at ``PREGRASP_HEIGHT``): the approach from above."""
     precision: float = 0.5
     """Weight of the near-goal term ``-precision * tanh(dis_approach / precision_scale)``
     (ours): the linear distance alone changes by a hundredth per centimetre, too little
@@ -137,8 +131,6 @@ class RewardConfig:
     """Paid once, the first time the grip is validated (paper: +3)."""
     slip: float = -2.0
     """Per step of persistent one-finger contact while the fingers close (paper: -2)."""
-    slip_steps: int = 3
-    """Steps of one-finger contact before it counts as persistent."""
     contact_lost: float = -1.0
     """When an established (validated) grip is lost (paper: -1)."""
     success: float = 5.0
@@ -153,15 +145,13 @@ class RewardConfig:
     """Hierarchical training: the approach and grasp phases also pay the ``task``
     distance, so that waiting costs in every phase. Without it their terms are all 0
     at the grasp point, and some learned grasp networks waited there with the
-    fingers open for the rest of the episode (Place); with it, 3 Place seeds were
-    no better (docs/results.md)."""
+    fingers open for the rest of the episode (Place's recipe sets it)."""
 
     def __post_init__(self) -> None:
-        if min(self.distance_weight, self.distance_cap, self.low_approach, self.low_place) < 0:
+        if min(self.distance_weight, self.low_approach, self.low_place) < 0:
             raise ValueError(
-                f"distance_weight={self.distance_weight!r}, distance_cap="
-                f"{self.distance_cap!r}, low_approach={self.low_approach!r} and "
-                f"low_place={self.low_place!r} must be >= 0"
+                f"distance_weight={self.distance_weight!r}, low_approach="
+                f"{self.low_approach!r} and low_place={self.low_place!r} must be >= 0"
             )
         if self.slip > 0 or self.contact_lost > 0 or self.push > 0:
             raise ValueError(
@@ -179,8 +169,6 @@ class RewardConfig:
                 f"task_precision={self.task_precision!r} must be >= 0 and "
                 f"task_precision_scale={self.task_precision_scale!r} > 0"
             )
-        if self.slip_steps < 1:
-            raise ValueError(f"slip_steps={self.slip_steps!r} must be >= 1")
 
 
 @dataclass(frozen=True)
@@ -212,17 +200,14 @@ class EnvConfig:
     of at ``layout.ee_start``: a start-state curriculum for training, so the last
     centimetres of the approach and the grasp get data before the learner finds
     its way over the obstacle. 0 (the paper's single start) for evaluation. The
-    start curricula (this and the next two) are one draw and sum to at most 1; see
+    start curricula (``START_OPTIONS``) are one draw and sum to at most 1; see
     :mod:`safegrasp.envs.starts`."""
     start_holding: float = 0.0
     """Probability that a reset starts with the object already held: picked up where it
     stands by the env's own steps and lifted ``HOLD_LIFT`` (the episode's counters and
     cost then start from zero; the one-off contact bonuses count as paid). A
-    curriculum for the lift of Lift (``configs/lift_hold.toml``) and the carry and
+    curriculum for the lift of Lift and the carry and
     release of Place; 0 for evaluation."""
-    start_shelf: float = 0.0
-    """Place only: probability that a reset starts with the object held just above the
-    cabinet's shelf, near the goal (the release curriculum); 0 for evaluation."""
     start_route: float = 0.0
     """Place only: probability that a reset starts with the object held beside the
     cabinet, past the obstacle's ends, 6-16 cm above the table (the carry's last
@@ -234,10 +219,6 @@ class EnvConfig:
     there by the env's own steps. Exploring starts for the carry: its whole field, the
     overshoots too, gets data, not only the states its own policy visits; 0 for
     evaluation."""
-    start_over: float = 0.0
-    """Probability that a reset puts the open gripper anywhere in the space the approach
-    crosses, above the obstacle (:func:`safegrasp.envs.starts.over_box`): exploring
-    starts for the approach; 0 for evaluation."""
     guard_descent: float = 0.0
     """If > 0: while the object is not held and the fingers are not closing, the
     end-effector target stays above the object's top (fingertips clear) unless it
@@ -250,18 +231,6 @@ class EnvConfig:
     far as it lies below the floor, so a hand pushing down beside the grasp point
     slides over it and centres itself going down
     (:func:`safegrasp.grasp.targeting.guard_descent`). 0: off."""
-    align_grasp: float = 0.0
-    """If > 0: while nothing is held and the fingers are not closing, an end effector
-    within this horizontal distance (m) of the grasp point is moved onto it
-    horizontally (position targeting's final alignment,
-    :func:`safegrasp.grasp.targeting.align_to_grasp`; the policy still sets the height
-    and the gripper). 0: off."""
-    grasp_exit: float = 0.0
-    """If > 0: once in the grasp phase, the phase stays "grasp" until the end effector is
-    this far (m) from the grasp point, not only :data:`~safegrasp.envs.phases.NEAR_GRASP`
-    (3 cm) as when entering it: a hysteresis, so that the approach's and the grasp's
-    networks cannot take turns at one boundary (docs/results.md, "Fresh seeds and how they
-    fail"; 0.05 measured worse, session 18). 0: off, one boundary."""
     retry_stall: int = 0
     """If > 0: an approach that has stalled for this many steps before any grip (the
     open hand below the pre-grasp height, nothing held, no closer by 5 mm;
@@ -269,11 +238,6 @@ class EnvConfig:
     the end effector backs off, up and over to ``RETRY_HEIGHT`` above the grasp point
     (position targeting's), and the coordinator counts a retry. The back-off's control
     periods count in ``info["control_periods"]``. 0: off, the paper's."""
-    release_zone: str = "goal"
-    """Place: where the hierarchy's ``release`` phase begins, the held object's centre
-    over ``goal``: within ``OVER_GOAL`` (3 cm) of the shelf's centre; or ``shelf``:
-    anywhere over the shelf at least ``SHELF_MARGIN`` (1 cm) plus the object's
-    horizontal half-size inside its walls, where letting go places it."""
     goal_after_grip: bool = False
     """The goal offsets of the full observation (``goal_offset_*``) read 0 while the
     grip is not validated: the approach and the grasp then see nothing of where the object
@@ -320,19 +284,9 @@ class EnvConfig:
         if sum(starts.values()) > 1.0:
             given = " + ".join(f"{n}={p!r}" for n, p in starts.items())
             raise ValueError(f"{given} must be <= 1 (they are probabilities of one draw)")
-        if self.release_zone not in RELEASE_ZONES:
-            raise ValueError(
-                f"release_zone={self.release_zone!r}; choose one of {list(RELEASE_ZONES)}"
-            )
         if not (isinstance(self.retry_stall, int) and 0 <= self.retry_stall <= 100):
             raise ValueError(
                 f"retry_stall={self.retry_stall!r} must be an integer in [0, 100] steps"
-            )
-        if not (0.0 <= self.align_grasp <= 0.1):
-            raise ValueError(f"align_grasp={self.align_grasp!r} must be in [0, 0.1] m")
-        if not (self.grasp_exit == 0.0 or NEAR_GRASP <= self.grasp_exit <= 0.1):
-            raise ValueError(
-                f"grasp_exit={self.grasp_exit!r} must be 0 (off) or in [{NEAR_GRASP}, 0.1] m"
             )
         if not (0.0 <= self.guard_descent <= 0.1):
             raise ValueError(f"guard_descent={self.guard_descent!r} must be in [0, 0.1] m")
@@ -341,7 +295,7 @@ class EnvConfig:
                 f"guard_slide={self.guard_slide!r} must be in [0, 0.1] m, and > 0 only with "
                 f"guard_descent > 0 (got guard_descent={self.guard_descent!r})"
             )
-        for name in ("start_shelf", "start_route", "start_air"):
+        for name in ("start_route", "start_air"):
             if getattr(self, name) and self.task != "place":
                 raise ValueError(
                     f"{name}={getattr(self, name)!r} needs the place task (got {self.task!r})"

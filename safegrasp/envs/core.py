@@ -14,14 +14,13 @@ position, clipped to the workspace; ``g > 0`` closes the gripper.
 
 from __future__ import annotations
 
-from dataclasses import replace
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
 from safegrasp.envs import observation as obs_lib
-from safegrasp.envs.config import EnvConfig
+from safegrasp.envs.config import PREGRASP_HEIGHT, EnvConfig
 from safegrasp.envs.phases import NEAR_GRASP, Coordinator, in_release_zone
 from safegrasp.envs.rewards import (
     ContactMemory,
@@ -35,7 +34,6 @@ from safegrasp.grasp import (
     AdaptiveGripper,
     GripValidator,
     ObjectGeometry,
-    align_to_grasp,
     extract_geometry,
     grasp_point,
     grasp_yaw,
@@ -145,10 +143,6 @@ class SafeGraspEnv(gym.Env):
             pick_up(self, lift, air_spot(rng) if kind == "air" else None)
         return self._last_obs.copy(), self._info(cost=0.0, success=False, terms={})
 
-    def set_start_near(self, probability: float) -> None:
-        """Change ``start_near`` from the next reset on (the training curriculum's schedule)."""
-        self.config = replace(self.config, start_near=float(probability))
-
     def _geometry(self) -> ObjectGeometry:
         if self.config.uses("geometry"):
             return extract_geometry(self.world, "object")
@@ -184,8 +178,6 @@ class SafeGraspEnv(gym.Env):
             target = guard_descent(
                 target, self.geom, self._grasp_target(), cfg.guard_descent, cfg.guard_slide
             )
-        if cfg.align_grasp and not held and not self.gripper.closing:
-            target = align_to_grasp(target, ee, self._grasp_target(), cfg.align_grasp)
         target = np.clip(target, self._ws_low, self._ws_high)
         self.panda.move_to(target, yaw=self._target_yaw(held, self.panda.yaw))
         close, force = bool(a[3] > 0), cfg.panda.finger_force
@@ -263,7 +255,7 @@ class SafeGraspEnv(gym.Env):
         """The coordinator's stall test (``EnvConfig.retry_stall``) on the current state."""
         ee, grasp = self.panda.ee_position(), self._grasp_target()
         approach = self._distances(ee)[0]
-        low = ee[2] < grasp[2] + self.config.reward.pregrasp_height
+        low = ee[2] < grasp[2] + PREGRASP_HEIGHT
         held = self._fingers_touching() == 2 or self.grasped
         return self.coordinator.stalled(approach, bool(low), held, closing)
 
@@ -308,7 +300,7 @@ class SafeGraspEnv(gym.Env):
         """The task's remaining distance (m) in two parts: the end effector's to the
         grasp point (from above), and the object's to its goal (0 for reach)."""
         rc, task = self.config.reward, self.config.task
-        d = approach_distance(ee, self._grasp_target(), rc.pregrasp_height, rc.low_approach)
+        d = approach_distance(ee, self._grasp_target(), PREGRASP_HEIGHT, rc.low_approach)
         if task == "reach":
             return d, 0.0
         if task == "place":
@@ -347,9 +339,7 @@ class SafeGraspEnv(gym.Env):
 
     # ------------------------------------------------------------ observation
     def _update_phase(self, ee: np.ndarray, success: bool) -> None:
-        grasp = self.coordinator.name == "grasp"
-        radius = max(NEAR_GRASP, self.config.grasp_exit) if grasp else NEAR_GRASP
-        near = np.linalg.norm(ee - self._grasp_target()) <= radius
+        near = np.linalg.norm(ee - self._grasp_target()) <= NEAR_GRASP
         over = in_release_zone(self.config, self.geom.center[:2], max(self.geom.extents[:2]))
         self.coordinator.update(bool(near), self.grasped, over, success)
 

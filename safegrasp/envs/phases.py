@@ -28,24 +28,18 @@ TASK_PHASES: dict[str, tuple[str, ...]] = {
 
 
 NEAR_GRASP = 0.03
-"""Within this distance (m) of the grasp point the phase is "grasp" (once there, within
-``EnvConfig.grasp_exit`` if that is larger)."""
-OVER_GOAL = 0.03
-"""Within this horizontal distance (m) of the place goal the phase is "release"
-(``EnvConfig.release_zone`` ``goal``)."""
+"""Within this distance (m) of the grasp point the phase is "grasp"."""
 SHELF_MARGIN = 0.01
-"""With ``release_zone`` ``shelf``: how far (m) the held object's footprint must be
-inside the shelf's walls for the phase to be "release"."""
+"""How far (m) the held object's footprint must be inside the shelf's walls for the
+phase to be "release"."""
 
 
 def in_release_zone(config, xy: np.ndarray, size: float) -> bool:
     """Whether an object centred at ``xy`` (m), ``size`` m across horizontally at
-    most, is where Place's release begins (``config.release_zone`` of an
-    :class:`~safegrasp.envs.config.EnvConfig`; the goal is the shelf's centre)."""
+    most, is where Place's release begins: anywhere over the shelf where letting go
+    places it (``config``: an :class:`~safegrasp.envs.config.EnvConfig`)."""
     lay = config.layout
     centre = np.asarray(xy, dtype=float) - np.array(lay.cabinet_center)
-    if config.release_zone == "goal":
-        return bool(np.linalg.norm(centre) <= OVER_GOAL)
     half = np.array(lay.cabinet_inner) / 2 - SHELF_MARGIN - size / 2
     return bool(np.all(np.abs(centre) <= np.maximum(half, 0.0)))
 

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from safegrasp.envs.config import RewardConfig
+from safegrasp.envs.config import DISTANCE_CAP, SLIP_STEPS, RewardConfig
 
 
 def approach_distance(
@@ -80,14 +80,14 @@ def reward_terms(cfg: RewardConfig, memory: ContactMemory, s: StepSignals) -> di
     """The reward terms of one step (their sum is the flat reward); updates ``memory``."""
 
     def distance(d: float) -> float:
-        return -min(cfg.distance_weight * d, cfg.distance_cap)
+        return -min(cfg.distance_weight * d, DISTANCE_CAP)
 
     terms = {
         "approach": distance(s.approach),
         "task": distance(s.task)
         - cfg.task_precision * float(np.tanh(s.task / cfg.task_precision_scale)),
         "precision": precision_term(cfg, s.approach),
-        "push": 0.0 if memory.paid_stable else max(cfg.push * s.pushed, -cfg.distance_cap),
+        "push": 0.0 if memory.paid_stable else max(cfg.push * s.pushed, -DISTANCE_CAP),
     }
     contact = 0.0
     if s.fingers_touching == 2 and not memory.paid_first_contact:
@@ -98,7 +98,7 @@ def reward_terms(cfg: RewardConfig, memory: ContactMemory, s: StepSignals) -> di
         contact += cfg.stable_contact
     one = s.fingers_touching == 1 and s.closing
     memory.one_finger_steps = memory.one_finger_steps + 1 if one else 0
-    if memory.one_finger_steps >= cfg.slip_steps:
+    if memory.one_finger_steps >= SLIP_STEPS:
         contact += cfg.slip
     if memory.was_validated and not s.validated:
         contact += cfg.contact_lost

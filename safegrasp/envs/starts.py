@@ -10,9 +10,6 @@ are unchanged), in this order:
   and held ``HOLD_LIFT`` above the table (the carry of Place, the lift of Lift);
 - "near" (``start_near``): the open gripper just above the grasp point, offset
   within ``NEAR_START``;
-- "shelf" (``start_shelf``, Place only): the object stands on the cabinet's shelf
-  within ``SHELF_START`` of the goal, and is picked up and held ``SHELF_LIFT`` above
-  it: the end of the carry, so the release gets data;
 - "route" (``start_route``, Place only): the object stands on the table beside the
   cabinet, in one of ``ROUTE_SPOTS`` (past the obstacle's ends), and is picked up and
   held ``ROUTE_LIFT`` above the table: the carry's last part, a reverse curriculum
@@ -21,11 +18,6 @@ are unchanged), in this order:
   "holding", and carried to a point drawn in ``AIR_BOX`` (up first, then across, over
   the obstacle): exploring starts for the carry, which otherwise sees only the states
   its own policy reaches (and learns nothing where a committed policy never goes);
-- "over" (``start_over``): the open gripper anywhere in the space the approach crosses
-  (:func:`over_box`: from the layout's start to above the object, higher than the
-  obstacle): exploring starts for the approach, whose critic otherwise sees only the
-  route its own policy takes (a policy that dives beside the obstacle never learns
-  that the way over it leads onto the object);
 - "layout": the rest.
 
 A held start runs the env's own steps (close until the grip validates, lift, hold
@@ -51,10 +43,6 @@ HOLD_LIFT = 0.03
 """How far (m) a held start lifts the object off the surface it stands on."""
 HOLD_STEPS = 12
 """Steps a held start may close for before it lifts anyway."""
-SHELF_START = (0.05, 0.05)
-"""Half-widths (m, x and y) of a shelf start's spot around the place goal."""
-SHELF_LIFT = (0.03, 0.08)
-"""Range (m) of how far a shelf start holds the object above the shelf."""
 
 ROUTE_SPOTS = (((0.26, 0.28), (0.05, 0.20)), ((0.60, 0.62), (0.05, 0.22)))
 """Where (x range, y range, m) a route start's object stands, with the place layout:
@@ -74,20 +62,18 @@ the cabinet and past them, up to the workspace's top. Points beyond the arm's re
 where the reach limit stops the hand."""
 AIR_STEPS = 40
 """Steps an air start may take to carry the object to its point."""
-HELD_STARTS = ("holding", "shelf", "route", "air")
+HELD_STARTS = ("holding", "route", "air")
 """The kinds of start that begin with the object picked up (:func:`pick_up`)."""
 
 
 def start_kind(config: EnvConfig, rng: np.random.Generator) -> str:
-    """The kind of start ("holding", "near", "shelf", "route", "air", "over" or "layout") for the
-    next episode."""
+    """The kind of start ("holding", "near", "route", "air" or "layout") for the next
+    episode."""
     kinds = {
         "holding": config.start_holding,
         "near": config.start_near,
-        "shelf": config.start_shelf,
         "route": config.start_route,
         "air": config.start_air,
-        "over": config.start_over,
     }
     if sum(kinds.values()) <= 0:
         return "layout"
@@ -99,36 +85,10 @@ def start_kind(config: EnvConfig, rng: np.random.Generator) -> str:
     return "layout"
 
 
-def shelf_spot(config: EnvConfig, rng: np.random.Generator) -> tuple[np.ndarray, float]:
-    """A shelf start's object position (x, y) and how high to hold it (m)."""
-    xy = np.array(config.layout.cabinet_center) + rng.uniform(-1, 1, 2) * np.array(SHELF_START)
-    return xy, float(rng.uniform(*SHELF_LIFT))
-
-
 def route_spot(rng: np.random.Generator) -> tuple[np.ndarray, float]:
     """A route start's object position (x, y) and how high to hold it (m)."""
     (x, y) = ROUTE_SPOTS[int(rng.integers(len(ROUTE_SPOTS)))]
     return np.array([rng.uniform(*x), rng.uniform(*y)]), float(rng.uniform(*ROUTE_LIFT))
-
-
-OVER_MARGIN = (0.08, 0.03, 0.04)
-"""How far (m) an over start's box reaches past the layout's start and object in x, above
-the obstacle's top (the fingertips clear it), and above the start's height."""
-
-
-def over_box(config: EnvConfig) -> tuple[tuple[float, float], ...]:
-    """Where (x, y, z ranges, m) an over start puts the end effector: between the layout's
-    start and its object's centre (widened by ``OVER_MARGIN[0]`` in x), from
-    ``OVER_MARGIN[1]`` above the obstacle's top to ``OVER_MARGIN[2]`` above the start.
-    With the Lift layout: x 0.37-0.58, y -0.25-0.08, z 0.21-0.32."""
-    lay = config.layout
-    (sx, sy, sz), (ox, oy) = lay.ee_start, lay.object_center
-    mx, mz, mtop = OVER_MARGIN
-    return (
-        (min(sx, ox) - mx, max(sx, ox) + mx),
-        (min(sy, oy), max(sy, oy)),
-        (lay.obstacle_size[2] + mz, sz + mtop),
-    )
 
 
 def air_spot(rng: np.random.Generator) -> np.ndarray:
@@ -141,9 +101,6 @@ def object_spot(
 ) -> tuple[np.ndarray, float, float]:
     """Where a start of ``kind`` stands the object (x, y), the height of what it stands
     on, and how far a held start lifts it (m); ``layout_xy`` is the layout's draw."""
-    if kind == "shelf":
-        xy, lift = shelf_spot(config, rng)
-        return xy, config.layout.shelf_height, lift
     if kind == "route":
         xy, lift = route_spot(rng)
         return xy, 0.0, lift
@@ -159,8 +116,6 @@ def ee_start(
         return grasp_target + rng.uniform(low, high)
     if kind in HELD_STARTS:
         return np.asarray(grasp_target, dtype=float)
-    if kind == "over":
-        return np.array([rng.uniform(*r) for r in over_box(config)])
     return np.array(config.layout.ee_start)
 
 

@@ -3,7 +3,7 @@
 from safegrasp.grasp.geometry import ObjectGeometry, extract_geometry
 from safegrasp.grasp.gripping import AdaptiveGripper, GripConfig
 from safegrasp.grasp.orientation import grasp_yaw, wrap_half_turn
-from safegrasp.grasp.targeting import align_to_grasp, grasp_offset, grasp_point, guard_descent
+from safegrasp.grasp.targeting import grasp_offset, grasp_point, guard_descent
 from safegrasp.grasp.validation import GripValidator, ValidationConfig
 
 PROCESSES = ("geometry", "orientation", "targeting", "adaptive", "validation")
@@ -16,7 +16,6 @@ __all__ = [
     "GripValidator",
     "ObjectGeometry",
     "ValidationConfig",
-    "align_to_grasp",
     "extract_geometry",
     "grasp_offset",
     "grasp_point",

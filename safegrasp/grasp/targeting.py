@@ -30,27 +30,6 @@ def grasp_offset(geom: ObjectGeometry, ee_position: np.ndarray) -> np.ndarray:
     return grasp_point(geom) - np.asarray(ee_position)
 
 
-def align_to_grasp(
-    target: np.ndarray, ee: np.ndarray, grasp: np.ndarray, radius: float
-) -> np.ndarray:
-    """The end-effector ``target`` (m) with its horizontal part on the ``grasp`` point
-    once the end effector ``ee`` is within ``radius`` (m, horizontally) of it; its
-    height as given.
-
-    Placement's last centimetres (the paper's "ensuring precise gripper
-    placement"): the learned approach and grasp networks bring the open hand within a
-    few centimetres and then often stop there, 2-3 cm off, where the fingers cannot
-    close (``GripConfig.proximity_xy``) and their mean action is 0 (docs/results.md, "Fresh
-    seeds and how they fail"). The policy still sets the height and the gripper
-    command (an option of the env, ``EnvConfig.align_grasp``; the paper does not say
-    how). Alone it made things worse: see docs/results.md.
-    """
-    target = np.array(target, dtype=float)
-    if np.hypot(*(np.asarray(ee)[:2] - np.asarray(grasp)[:2])) <= radius:
-        target[:2] = np.asarray(grasp)[:2]
-    return target
-
-
 def guard_descent(
     target: np.ndarray,
     geom: ObjectGeometry,
@@ -70,7 +49,7 @@ def guard_descent(
     the floor (never past the point); a hand pushing down beside the grasp point
     slides over it and centres itself on the way down. That was the guard's one
     remaining failure: a hand resting on its floor 2-3 cm off the grasp point,
-    pushing down (docs/results.md, session 18; ``EnvConfig.guard_slide``).
+    pushing down (``EnvConfig.guard_slide``).
     """
     target = np.array(target, dtype=float)
     floor = geom.center[2] + geom.extents[2] / 2 + TIP_CLEARANCE

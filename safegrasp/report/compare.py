@@ -13,9 +13,11 @@ from dataclasses import replace
 from pathlib import Path
 
 from safegrasp.checkpoint import load_checkpoint
-from safegrasp.evaluate import evaluate
+from safegrasp.evaluate import deployed, evaluate
 from safegrasp.report.report import write_report
-from safegrasp.train import CHECKPOINT, FINAL, TrainConfig, check_same_run, train
+from safegrasp.stages import STAGES_FILE
+from safegrasp.stages import run as run_stages
+from safegrasp.train import CHECKPOINT, FINAL, TrainConfig, check_same_run
 
 
 def ensure_run(
@@ -24,15 +26,17 @@ def ensure_run(
     episodes: int,
     eval_seed: int,
     progress: bool = True,
-    centre_constant: bool = False,
 ) -> Path:
-    """Train (or resume) and evaluate ``cfg`` unless that is already done; return its directory.
-    ``centre_constant``: evaluate with the normaliser's constant entries centred only."""
-    run = cfg.path
-    if (run / FINAL).is_file():
+    """Train (or resume) and evaluate ``cfg`` unless that is already done; return its directory."""
+    run, record = cfg.path, cfg.path / STAGES_FILE
+    if record.is_file():  # a recipe's run: its own config, then whatever stage is left
+        saved = json.loads(record.read_text())["config"]
+        check_same_run(cfg, saved, run, finished=(run / FINAL).is_file())
+        run_stages(cfg, resume=True, progress=progress)
+    elif (run / FINAL).is_file():
         check_same_run(cfg, load_checkpoint(run / FINAL)["config"], run, finished=True)
     else:
-        train(cfg, resume=(run / CHECKPOINT).is_file(), progress=progress)
+        run_stages(cfg, resume=(run / CHECKPOINT).is_file(), progress=progress)
     done = run / "eval.json"
     if done.is_file():
         prior = json.loads(done.read_text())
@@ -41,11 +45,10 @@ def ensure_run(
             and set(prior.get("objects", {})) >= set(objects)
             and prior.get("seed") == eval_seed
             and prior.get("policy") == "mean"
-            and prior.get("retry_stall", cfg.retry_stall) == cfg.retry_stall  # env as trained
-            and prior.get("centre_constant", False) == centre_constant
+            and prior.get("retry_stall") == deployed(cfg).retry_stall
         ):
             return run
-    evaluate(run, objects, episodes, eval_seed, centre_constant=centre_constant)
+    evaluate(run, objects, episodes, eval_seed)
     return run
 
 
@@ -59,10 +62,8 @@ def compare(
     eval_seed: int = 10_000,
     base: TrainConfig | None = None,
     progress: bool = True,
-    centre_constant: bool = False,
 ) -> Path:
-    """Every ``algo`` x seeds 0..seeds-1 at ``steps`` environment steps; returns report.md.
-    ``centre_constant``: as :func:`ensure_run`'s."""
+    """Every ``algo`` x seeds 0..seeds-1 at ``steps`` environment steps; returns report.md."""
     base = base or TrainConfig()
     epochs = max(1, steps // base.steps_per_epoch)
     runs: dict[str, list[Path]] = {}
@@ -76,6 +77,6 @@ def compare(
                 run_dir=str(Path(out) / f"{algo}-s{seed}"),
             )
             runs.setdefault(algo, []).append(
-                ensure_run(cfg, objects, episodes, eval_seed, progress, centre_constant)
+                ensure_run(cfg, objects, episodes, eval_seed, progress)
             )
     return write_report(Path(out), runs, cost_limit=base.ppo.cost_lim)

@@ -2,7 +2,7 @@
 
 Every object is built in code from PyBullet primitives (no mesh is loaded or
 downloaded), with real sizes and masses. Primitive compounds keep
-save/restore deterministic, unlike V-HACD meshes (DESIGN.md, physics notes).
+save/restore deterministic, unlike V-HACD meshes.
 
 Sizes are full extents in metres along the object's own (x, y, z) axes; the
 object's frame sits at the centre of its body, z up when it stands on the
@@ -69,8 +69,8 @@ CATALOGUE: dict[str, ObjectSpec] = {
     for spec in (
         # The training object (paper §5.5).
         ObjectSpec("cube", "box", (0.04, 0.04, 0.04), 0.10, 0.8, (0.85, 0.2, 0.2, 1.0)),
-        # A Lipton-style tea box, 12.5 x 5.8 x 7 cm, mostly air: 60 g. DESIGN.md
-        # starts from 6.5 cm wide; that leaves 3 mm a side in the simulated
+        # A Lipton-style tea box, 12.5 x 5.8 x 7 cm, mostly air: 60 g. A real one is
+        # 6.5 cm wide; that leaves 3 mm a side in the simulated
         # gripper (FINGER_GAP_OPEN), too little for a 5 mm approach error.
         ObjectSpec("tea_box", "box", (0.125, 0.058, 0.07), 0.06, 0.6, (0.95, 0.8, 0.1, 1.0)),
         # A teacup: 6 cm body (solid: a thin-walled cup tips when dragged; 6 not

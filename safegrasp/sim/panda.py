@@ -64,15 +64,15 @@ class PandaConfig:
     outwards past the workspace and let go of the object. Every policy of the place
     task that went round the obstacle's far side ended in that trap (the workspace
     box's corner, r = 0.81 m). At 0.72 m it comes back at once."""
-    joint_speed_limits: bool = False
+    joint_speed_limits: bool = True
     """Hold each arm joint's motor to the URDF's (the real Panda's) speed limit, 2.175
-    rad/s for joints 1-4 and 2.61 for 5-7. PyBullet's position control ignores them,
-    and a trained policy's sampled actions then flung the cube off the table in 9 of
-    150 episodes, at up to 5.4 m/s while the hand is commanded at most 0.7 m/s; with
-    the limits in none (docs/results.md, session 15). The motors' torque is finite, so contacts
-    and the other joints' motion still push a joint past its limit: under random
-    actions joints 1-4 by up to 10%, the light wrist joints (12 N m) by up to 50%,
-    against 4.3x without. Off by default, so that every earlier result reproduces."""
+    rad/s for joints 1-4 and 2.61 for 5-7. PyBullet's position control ignores them:
+    without them the joints reach 4.3x the limits under random actions, and a trained
+    policy's sampled actions flung the cube off the table in 9 of 150 episodes, at up
+    to 5.4 m/s while the hand is commanded at most 0.7 m/s; with them in none
+    (docs/results.md). The motors' torque is finite, so contacts and the other joints'
+    motion still push a joint past its limit: under random actions joints 1-4 by up to
+    10%, the light wrist joints (12 N m) by up to 50%. False: PyBullet's unlimited motors."""
 
     def __post_init__(self) -> None:
         if not (0.0 < self.finger_force <= self.finger_force_max <= 200.0):
@@ -117,7 +117,7 @@ class Panda:
             ),
         )
         # PyBullet ignores the URDF's mimic tag: a gear constraint keeps the two
-        # fingers symmetric about the hand's centre line (DESIGN.md, physics notes).
+        # fingers symmetric about the hand's centre line.
         gear = c.createConstraint(
             self.id,
             FINGER_JOINTS[0],

@@ -1,0 +1,42 @@
+"""The shipped configs: few, each loading, none a copy of another."""
+
+from pathlib import Path
+
+from safegrasp.config import TrainConfig, read_table, recipe
+
+CONFIGS = sorted((Path(__file__).parent.parent / "configs").glob("*.toml"))
+
+
+def test_the_shipped_configs_load_and_differ():
+    assert 1 <= len(CONFIGS) <= 6, CONFIGS
+    loaded = {path.name: TrainConfig.from_file(path) for path in CONFIGS}
+    assert len(set(map(repr, loaded.values()))) == len(loaded)  # no two the same run
+    assert all(cfg != recipe(cfg.env) for cfg in loaded.values())  # none is a default
+
+
+def test_a_config_that_starts_from_another_repeats_none_of_its_keys():
+    for path in CONFIGS:
+        text = path.read_text()
+        if 'base = "' not in text:
+            continue
+        base = path.parent / text.split('base = "', 1)[1].split('"', 1)[0]
+        mine = {k: v for k, v in _keys(path).items() if k != "base"}
+        theirs = read_table(base)
+        assert not any(theirs.get(k) == v for k, v in mine.items()), (path, base)
+
+
+def _keys(path):
+    import tomllib
+
+    return tomllib.loads(path.read_text())
+
+
+def test_the_paper_config_is_the_paper_s_setting():
+    paper = TrainConfig.from_file(CONFIGS[0].parent / "paper.toml")
+    assert (paper.policy, paper.obs_mode, paper.max_ep_len, paper.curriculum) == (
+        "flat",
+        "paper",
+        500,
+        {},
+    )
+    assert paper.ppo.log_std_init == -0.5 and not paper.normalize_obs

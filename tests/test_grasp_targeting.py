@@ -70,5 +70,3 @@ def test_the_guarded_descent_lets_the_fingers_down_only_around_the_object(world)
     np.testing.assert_allclose(guard_descent(deep, g, p, 0.02, slide=0.05)[:2], p[:2])
     far = p + [0.08, 0.0, -0.01]  # outside the slide's radius: only held up
     np.testing.assert_allclose(guard_descent(far, g, p, 0.02, slide=0.05)[:2], far[:2])
-
-

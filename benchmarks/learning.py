@@ -233,7 +233,7 @@ def main() -> None:
     parser.add_argument(
         "--algos",
         nargs="+",
-        choices=("ppo", "cppo", "pid"),
+        choices=("ppo", "cppo", "pid", "cpo"),
         default=["ppo", "cppo"],
         help="our learners to train (or reuse) and tabulate",
     )

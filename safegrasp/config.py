@@ -151,6 +151,8 @@ class TrainConfig:
         bad = sorted(set(self.curriculum) - set(CURRICULUM))
         if bad:
             raise ValueError(f"unknown curriculum start(s) {bad}; choose from {list(CURRICULUM)}")
+        if self.demos and self.algo == "cpo":
+            raise ValueError(f"demos={self.demos}: CPO has no behaviour-cloning term (use cppo)")
         if self.demos and not (self.env.startswith("safegrasp/") and self.obs_mode == "full"):
             raise ValueError(
                 f"demos={self.demos} needs a safegrasp env with obs_mode='full' (the scripted "

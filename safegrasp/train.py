@@ -22,7 +22,7 @@ import torch
 from gymnasium.vector import AutoresetMode
 
 import safegrasp
-from safegrasp.algos import PPOLagrangian, RolloutBuffer, RunningNormalizer
+from safegrasp.algos import Learner, RolloutBuffer, RunningNormalizer, make_learner
 from safegrasp.checkpoint import (
     CheckpointError,
     load_checkpoint,
@@ -117,7 +117,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
     envs = _make_vector(cfg)
     obs_dim = int(np.prod(envs.single_observation_space.shape))
     act_dim = int(np.prod(envs.single_action_space.shape))
-    learner = PPOLagrangian(obs_dim, act_dim, cfg.algo, cfg.ppo, *cfg.experts)
+    learner = make_learner(cfg.algo, obs_dim, act_dim, cfg.ppo, *cfg.experts)
     norm = cfg.normalizer(obs_dim)
     totals = {"steps": 0, "cost": 0.0, "faults": 0}
     reused = []
@@ -224,7 +224,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
 def save_policy(
     path: Path,
     cfg: TrainConfig,
-    learner: PPOLagrangian,
+    learner: Learner,
     obs_dim: int,
     act_dim: int,
     norm: RunningNormalizer | None = None,

@@ -1,4 +1,4 @@
-"""PPO, PPO-Lagrangian (the paper's cPPO) and PID-Lagrangian.
+"""PPO, PPO-Lagrangian (the paper's cPPO), PID-Lagrangian and CPO.
 
 Nothing here knows the environment: any Gymnasium env that puts a cost in
 ``info["cost"]`` trains with these learners.
@@ -6,13 +6,18 @@ Nothing here knows the environment: any Gymnasium env that puts a cost in
 
 from safegrasp.algos.buffer import RolloutBuffer, compute_gae
 from safegrasp.algos.config import ALGOS, PPOConfig
+from safegrasp.algos.cpo import CPO
 from safegrasp.algos.lagrange import FrozenPenalty, Lagrange, PIDLagrange
 from safegrasp.algos.networks import ActorCritic, GaussianActor, make_actor
 from safegrasp.algos.normalizer import NormalizedActor, RunningNormalizer
 from safegrasp.algos.ppo import PPOLagrangian, policy_loss
+from safegrasp.algos.registry import LEARNERS, Learner, make_learner
 
 __all__ = [
     "ALGOS",
+    "CPO",
+    "LEARNERS",
+    "Learner",
     "ActorCritic",
     "FrozenPenalty",
     "GaussianActor",
@@ -25,5 +30,6 @@ __all__ = [
     "RunningNormalizer",
     "compute_gae",
     "make_actor",
+    "make_learner",
     "policy_loss",
 ]

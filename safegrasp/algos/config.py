@@ -9,8 +9,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-ALGOS = ("ppo", "cppo", "pid")
-"""ppo: penalty frozen at zero; cppo: PPO-Lagrangian (the paper's cPPO); pid: PID-Lagrangian."""
+ALGOS = ("ppo", "cppo", "pid", "cpo")
+"""ppo: penalty frozen at zero; cppo: PPO-Lagrangian (the paper's cPPO); pid: PID-Lagrangian;
+cpo: Constrained Policy Optimization (``safegrasp.algos.registry.LEARNERS``)."""
 KL_STOP_FACTOR = 1.2
 """The reference's early stop: policy iterations end once the KL exceeds this x ``target_kl``."""
 MEAN_LIMIT = 1.0

@@ -50,12 +50,13 @@ import torch
 
 from safegrasp.checkpoint import write_json
 from safegrasp.config import read_table
+from safegrasp.envs.make import make_env
 from safegrasp.evaluate import load_policy, run_episodes
 from safegrasp.logger import read_csv
 from safegrasp.metrics import summarize
 from safegrasp.report.compare import ensure_run
 from safegrasp.sim import OBJECT_NAMES
-from safegrasp.train import TrainConfig, _make_vector, make_env, train
+from safegrasp.train import TrainConfig, _make_vector, train
 
 
 def ours(

@@ -20,8 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
+from safegrasp.envs.make import make_env
 from safegrasp.evaluate import load_policy, policy_action
-from safegrasp.train import make_env
 
 
 def trace_episode(env, actor, seed: int, every: int = 0, failures_only: bool = False) -> dict:

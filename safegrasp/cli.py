@@ -10,11 +10,18 @@ from pathlib import Path
 
 import tyro
 
+from safegrasp import evaluate as evaluation
+from safegrasp import render, stages
+from safegrasp.config import TrainConfig, load_config, read_table
+from safegrasp.report import compare as comparison
+from safegrasp.report import write_report
+from safegrasp.sim import OBJECT_NAMES
+from safegrasp.sweep import load_sweep, run_sweep
+
 OBJECTS_HELP = "object names (cube tea_box teacup soap remote) or 'all'"
 
 
 def _objects(names: tuple[str, ...]) -> list[str]:
-    from safegrasp.sim import OBJECT_NAMES
 
     return list(OBJECT_NAMES) if not names or "all" in names else list(names)
 
@@ -35,13 +42,10 @@ class Demo:
     ``--epochs``), e.g. configs/paper.toml."""
 
     def run(self) -> None:
-        from safegrasp.render import record, save_video
-        from safegrasp.report.compare import compare
-        from safegrasp.train import TrainConfig
 
         base = TrainConfig.from_file(self.config) if self.config else TrainConfig()
         base = replace(base, epochs=self.epochs)
-        report = compare(
+        report = comparison.compare(
             ["cppo"],
             seeds=1,
             steps=self.epochs * base.steps_per_epoch,
@@ -51,8 +55,8 @@ class Demo:
             base=base,
         )
         run_dir = Path(self.out) / "cppo-s0"
-        frames, summary = record(run_dir, "teacup", episodes=1, seed=0)
-        gif = save_video(frames, run_dir / "teacup.gif")
+        frames, summary = render.record(run_dir, "teacup", episodes=1, seed=0)
+        gif = render.save_video(frames, run_dir / "teacup.gif")
         print(
             f"run:    {run_dir}\neval:   {run_dir / 'eval.md'}\nreport: {report} "
             f"(and report.html)\nvideo:  {gif} ({summary[0]})"
@@ -79,9 +83,8 @@ class Eval:
     ``EnvConfig.retry_stall``); default: the run's own, else ``DEPLOY_RETRY_STALL`` (15)."""
 
     def run(self) -> None:
-        from safegrasp.evaluate import evaluate
 
-        evaluate(
+        evaluation.evaluate(
             Path(self.run_dir),
             _objects(self.objects),
             self.episodes,
@@ -110,9 +113,8 @@ class Compare:
     """Evaluation episodes per object."""
 
     def run(self) -> None:
-        from safegrasp.report.compare import compare
 
-        report = compare(
+        report = comparison.compare(
             list(self.algos),
             self.seeds,
             self.steps,
@@ -146,9 +148,8 @@ class Render:
     """A run's policy samples its actions (seeded) instead of acting on its mean."""
 
     def run(self) -> None:
-        from safegrasp.render import record, save_video
 
-        frames, summary = record(
+        frames, summary = render.record(
             Path(self.run_dir) if self.run_dir else None,
             self.object,
             self.episodes,
@@ -157,7 +158,7 @@ class Render:
             self.env,
             stochastic=self.stochastic,
         )
-        print(f"{save_video(frames, Path(self.out))}: {len(frames)} frames; {summary}")
+        print(f"{render.save_video(frames, Path(self.out))}: {len(frames)} frames; {summary}")
 
 
 @dataclass
@@ -178,7 +179,6 @@ class Sweep:
     """Ray only: CPUs requested per run."""
 
     def run(self) -> None:
-        from safegrasp.sweep import load_sweep, run_sweep
 
         specs = load_sweep(self.file, self.out)
         results = run_sweep(
@@ -205,8 +205,6 @@ class Report:
     """A compare or sweep output folder."""
 
     def run(self) -> None:
-        from safegrasp.report import write_report
-        from safegrasp.train import load_config
 
         runs: dict[str, list[Path]] = {}
         limit = None
@@ -226,9 +224,6 @@ class Report:
 
 def _train(argv: list[str]) -> None:
     """``safegrasp train [--config FILE] [--resume RUN_DIR] [config fields...]``."""
-    from safegrasp.config import read_table
-    from safegrasp.stages import STAGES_FILE, run
-    from safegrasp.train import TrainConfig, load_config
 
     argv = list(argv)
     resume = _pop_option(argv, "--resume")
@@ -236,12 +231,12 @@ def _train(argv: list[str]) -> None:
     if resume:
         if argv:
             raise SystemExit(f"--resume continues the saved config; drop the other options {argv}")
-        record = Path(resume) / STAGES_FILE
+        record = Path(resume) / stages.STAGES_FILE
         if record.is_file():
             cfg = TrainConfig.from_dict(json.loads(record.read_text())["config"])
         else:
             cfg = load_config(Path(resume))
-        run(replace(cfg, run_dir=str(resume)), resume=True)
+        stages.run(replace(cfg, run_dir=str(resume)), resume=True)
         return
     # The defaults: the recipe of the task (--env, or the file's env), the file's keys on it.
     keys = read_table(Path(config_file)) if config_file else {}
@@ -256,7 +251,7 @@ def _train(argv: list[str]) -> None:
         "with --config FILE (a TOML or JSON file of these fields) and --resume RUN_DIR too.",
     )
     print(f"training {cfg.algo} on {cfg.env} ({cfg.object}), seed {cfg.seed} -> {cfg.path}")
-    run(cfg)
+    stages.run(cfg)
 
 
 def _peek_option(argv: list[str], name: str) -> str:

@@ -21,7 +21,11 @@ from pathlib import Path
 import tyro
 
 from safegrasp.algos import ALGOS, PPOConfig, RunningNormalizer
-from safegrasp.envs.config import START_OPTIONS, RewardConfig
+from safegrasp.checkpoint import CheckpointError, load_checkpoint
+from safegrasp.envs import EnvConfig, task_of
+from safegrasp.envs.config import LAYOUTS, START_OPTIONS, RewardConfig
+from safegrasp.envs.observation import index
+from safegrasp.envs.phases import TASK_PHASES
 from safegrasp.grasp import PROCESSES, GripConfig
 from safegrasp.grasp.validation import ValidationConfig
 from safegrasp.sim.panda import PandaConfig
@@ -182,16 +186,12 @@ class TrainConfig:
         if self.freeze_reused and not self.init_from:
             raise ValueError("freeze_reused=True freezes reused phases: it needs init_from")
         if self.env.startswith("safegrasp/"):
-            from safegrasp.envs import EnvConfig, task_of
-
             # validates object, obs_mode and the options now
             EnvConfig.from_kwargs(task=task_of(self.env), **self.env_options(), **self.starts())
 
     def env_options(self) -> dict:
         """The safegrasp env options (``EnvConfig`` fields) of this run, but the start
         curricula (:meth:`starts`, training envs only)."""
-        from safegrasp.envs.config import LAYOUTS
-
         if self.layout and self.layout not in LAYOUTS:
             raise ValueError(f"layout={self.layout!r}; allowed: '' (the task's), {list(LAYOUTS)}")
         return {
@@ -222,10 +222,6 @@ class TrainConfig:
         hierarchical one."""
         if self.policy == "flat":
             return 1, -1, ()
-        from safegrasp.envs import task_of
-        from safegrasp.envs.observation import index
-        from safegrasp.envs.phases import TASK_PHASES
-
         return len(TASK_PHASES[task_of(self.env)]), index("full")["phase"], ()
 
     def normalizer(self, obs_dim: int) -> RunningNormalizer | None:
@@ -341,3 +337,14 @@ def recipe(env: str = "safegrasp/PandaLift-v0") -> TrainConfig:
     if env.startswith("safegrasp/") or env == TrainConfig.env:
         return TrainConfig(env=env)
     return TrainConfig(env=env, policy="flat", obs_mode="paper", normalize_obs=False, curriculum={})
+
+
+def load_config(run_dir: Path) -> TrainConfig:
+    """The config a run was trained with, from its checkpoint (or config.json)."""
+    run_dir = Path(run_dir)
+    for name in (FINAL, CHECKPOINT):
+        if (run_dir / name).is_file():
+            return TrainConfig.from_dict(load_checkpoint(run_dir / name)["config"])
+    if (run_dir / "config.json").is_file():
+        return TrainConfig.from_dict(json.loads((run_dir / "config.json").read_text()))
+    raise CheckpointError(f"{run_dir} holds no run (no {FINAL}, {CHECKPOINT} or config.json)")

@@ -32,6 +32,7 @@ import torch
 
 from safegrasp.config import TrainConfig
 from safegrasp.envs import task_of
+from safegrasp.envs.make import make_env
 from safegrasp.envs.observation import index
 from safegrasp.envs.phases import PHASES
 from safegrasp.envs.scripted import ScriptedGrasp
@@ -72,7 +73,6 @@ def collect(cfg: TrainConfig, episodes: int, noise: float) -> Demos:
     """Run the scripted controller for ``episodes`` episodes in one training env of
     ``cfg`` (seeded from ``cfg.seed``), executing its actions with noise ``noise``
     (``TrainConfig`` has checked that the env and observation suit the controller)."""
-    from safegrasp.train import make_env  # train imports this module
 
     env = make_env(cfg, training=True)
     expert = ScriptedGrasp("full", task_of(cfg.env))

@@ -25,9 +25,10 @@ import torch
 
 from safegrasp.algos import NormalizedActor, RunningNormalizer, make_actor
 from safegrasp.checkpoint import CheckpointError, load_checkpoint, write_json, write_text
+from safegrasp.config import CHECKPOINT, FINAL, TrainConfig, load_config
+from safegrasp.envs.make import make_env
 from safegrasp.metrics import failure_text, fmt, summarize
 from safegrasp.sim import OBJECT_NAMES
-from safegrasp.train import CHECKPOINT, FINAL, TrainConfig, load_config, make_env
 
 PAPER_TRANSFER = {"cube": 0.99, "tea_box": 0.95, "soap": 0.90, "teacup": 0.87, "remote": 0.85}
 """The paper's Figure 3: zero-shot success rate per object (40 attempts each)."""

@@ -9,11 +9,16 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 import torch
 from PIL import Image, ImageDraw
 
 from safegrasp.checkpoint import write_bytes
+from safegrasp.envs import task_of
+from safegrasp.envs.make import make_env
+from safegrasp.envs.scripted import ScriptedGrasp
+from safegrasp.evaluate import deployed, load_policy, policy_action
 
 
 def annotate(frame: np.ndarray, text: str) -> np.ndarray:
@@ -39,15 +44,8 @@ def record(
 
     ``stochastic``: a run's policy samples its actions (from a generator seeded
     with ``seed``) instead of acting on its mean."""
-    import gymnasium as gym
-
-    from safegrasp.envs import task_of
-    from safegrasp.envs.scripted import ScriptedGrasp
 
     if run_dir is not None:
-        from safegrasp.evaluate import deployed, load_policy, policy_action
-        from safegrasp.train import make_env
-
         actor, cfg = load_policy(Path(run_dir))
         env = make_env(deployed(cfg), render_mode="rgb_array", object=object_name)
         label = f"{cfg.algo} policy" + (" (sampled)" if stochastic else "")

@@ -27,6 +27,8 @@ from pathlib import Path
 
 from safegrasp.checkpoint import write_json
 from safegrasp.config import FINAL, TrainConfig, recipe
+from safegrasp.evaluate import deployed, load_policy, run_episodes
+from safegrasp.train import train
 
 CHECK_MIN_EPOCHS = 50
 """A stage trained for fewer epochs (a smoke test) is not checked."""
@@ -74,8 +76,6 @@ def stages(cfg: TrainConfig) -> list[tuple[str, TrainConfig]]:
 def check(cfg: TrainConfig) -> float:
     """The success rate of ``cfg``'s final mean policy from the layout's start, deployed
     as evaluation deploys it."""
-    from safegrasp.evaluate import deployed, load_policy, run_episodes
-
     actor, trained = load_policy(cfg.path)
     records = run_episodes(actor, deployed(trained), trained.object, CHECK_EPISODES, CHECK_SEED)
     return sum(r["success"] for r in records) / len(records)
@@ -83,8 +83,6 @@ def check(cfg: TrainConfig) -> float:
 
 def run(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path:
     """Train ``cfg``'s recipe into ``cfg.path``, stage by stage (see the module)."""
-    from safegrasp.train import train
-
     cfg = replace(cfg, run_dir=str(cfg.path))  # one directory whatever seed a stage takes
     root = cfg.path
     record_path = root / STAGES_FILE

@@ -37,7 +37,12 @@ from pathlib import Path
 
 from safegrasp.algos import PPOConfig
 from safegrasp.checkpoint import write_json
-from safegrasp.train import FINAL, TrainConfig
+from safegrasp.config import FINAL, TrainConfig
+from safegrasp.logger import read_csv
+from safegrasp.report.compare import ensure_run
+from safegrasp.sim import OBJECT_NAMES
+from safegrasp.stages import STAGES_FILE
+from safegrasp.stages import run as run_stages
 
 SWEEP_KEYS = {"algos": "algo", "seeds": "seed"}
 """Plural sweep keys and the TrainConfig field each sets."""
@@ -131,14 +136,10 @@ def _label(values: dict, axes: list[str]) -> str:
 
 def run_one(spec: RunSpec) -> dict:
     """Train and evaluate one run; never raises: a failure is returned with its error."""
-    from safegrasp.report.compare import ensure_run
-
     t0 = time.perf_counter()
     try:
         objects = list(spec.objects) or None
         if spec.episodes > 0:
-            from safegrasp.sim import OBJECT_NAMES
-
             ensure_run(
                 spec.config,
                 objects or list(OBJECT_NAMES),
@@ -147,11 +148,9 @@ def run_one(spec: RunSpec) -> dict:
                 progress=False,
             )
         elif not (spec.config.path / FINAL).is_file():
-            from safegrasp.stages import STAGES_FILE, run
-
             path = spec.config.path
             resume = (path / "checkpoint.pt").is_file() or (path / STAGES_FILE).is_file()
-            run(spec.config, resume=resume, progress=False)
+            run_stages(spec.config, resume=resume, progress=False)
         return {
             "name": spec.name,
             "status": "done",
@@ -169,8 +168,6 @@ def run_one(spec: RunSpec) -> dict:
 
 
 def _summary(spec: RunSpec) -> dict:
-    from safegrasp.logger import read_csv
-
     rows = read_csv(spec.config.path / "progress.csv")
     out = {
         "train_success": rows[-1]["SuccessRate"] if rows else None,

@@ -10,7 +10,6 @@ by the epoch's end.
 
 from __future__ import annotations
 
-import json
 import os
 import time
 from functools import partial
@@ -24,36 +23,17 @@ from gymnasium.vector import AutoresetMode
 import safegrasp
 from safegrasp.algos import Learner, RolloutBuffer, RunningNormalizer, make_learner
 from safegrasp.checkpoint import (
-    CheckpointError,
     load_checkpoint,
     remove_stale_temporaries,
     save_checkpoint,
     write_json,
 )
-from safegrasp.config import CHECKPOINT, FINAL, POLICIES, TrainConfig
+from safegrasp.config import CHECKPOINT, FINAL, POLICIES, TrainConfig, load_config
 from safegrasp.demos import CRITIC_WARMUP, clone_demos, demo_batch
+from safegrasp.envs.make import make_env
 from safegrasp.logger import EpochLogger
 from safegrasp.reuse import freeze_reused, reuse_phases
 from safegrasp.rollout import SegmentWorker, collect_epoch, collect_in_workers, episode_stats
-
-
-def make_env(
-    cfg: TrainConfig, render_mode: str | None = None, training: bool = False, **overrides
-) -> gym.Env:
-    """One environment of the run (``overrides`` change safegrasp options, e.g. object);
-    ``training`` adds the training-only start curricula (``TrainConfig.starts``)."""
-    kwargs: dict = {"max_episode_steps": cfg.max_ep_len}
-    if cfg.env.startswith("safegrasp/"):
-        kwargs.update(
-            **cfg.env_options(),
-            phase_rewards=cfg.policy == "hierarchical",
-            reward=cfg.reward,
-            **(cfg.starts() if training else {}),
-        )
-        kwargs.update(overrides)
-        if render_mode:
-            kwargs["render_mode"] = render_mode
-    return gym.make(cfg.env, **kwargs)
 
 
 def _make_vector(cfg: TrainConfig) -> gym.vector.VectorEnv:
@@ -245,15 +225,12 @@ def save_policy(
     )
 
 
-def load_config(run_dir: Path) -> TrainConfig:
-    """The config a run was trained with, from its checkpoint (or config.json)."""
-    run_dir = Path(run_dir)
-    for name in (FINAL, CHECKPOINT):
-        if (run_dir / name).is_file():
-            return TrainConfig.from_dict(load_checkpoint(run_dir / name)["config"])
-    if (run_dir / "config.json").is_file():
-        return TrainConfig.from_dict(json.loads((run_dir / "config.json").read_text()))
-    raise CheckpointError(f"{run_dir} holds no run (no {FINAL}, {CHECKPOINT} or config.json)")
-
-
-__all__ = ["CHECKPOINT", "FINAL", "POLICIES", "TrainConfig", "check_same_run", "make_env", "train"]
+__all__ = [
+    "CHECKPOINT",
+    "FINAL",
+    "POLICIES",
+    "TrainConfig",
+    "check_same_run",
+    "load_config",
+    "train",
+]

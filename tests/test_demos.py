@@ -104,7 +104,7 @@ def test_the_phases_a_run_reuses_are_not_cloned_even_when_they_learn(tmp_path):
 
 
 def _dims(cfg):
-    from safegrasp.train import make_env
+    from safegrasp.envs.make import make_env
 
     env = make_env(cfg)
     dims = env.observation_space.shape[0], env.action_space.shape[0]

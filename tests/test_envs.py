@@ -411,7 +411,8 @@ def test_the_goal_after_grip_hides_the_goal_until_the_grip_is_validated():
 
 def test_lift_trains_in_the_place_layout_without_the_cabinet():
     from safegrasp.envs.config import PLACE_LAYOUT
-    from safegrasp.train import TrainConfig, make_env
+    from safegrasp.envs.make import make_env
+    from safegrasp.train import TrainConfig
 
     env = make_env(TrainConfig(layout="place"))
     env.reset(seed=0)
@@ -457,7 +458,8 @@ def test_the_joint_speed_limits_hold_the_arm_to_the_real_pandas_speeds(limits):
 
 
 def test_a_run_passes_its_joint_speed_limits_to_the_env():
-    from safegrasp.train import TrainConfig, make_env
+    from safegrasp.envs.make import make_env
+    from safegrasp.train import TrainConfig
 
     for on in (False, True):
         env = make_env(TrainConfig(joint_speed_limits=on))

@@ -238,8 +238,8 @@ def test_the_route_trace_counts_the_same_touches_as_the_evaluation(tiny_run):
     import importlib.util
     from pathlib import Path
 
+    from safegrasp.envs.make import make_env
     from safegrasp.evaluate import run_episodes
-    from safegrasp.train import make_env
 
     path = Path(__file__).parents[1] / "benchmarks" / "trace.py"
     spec = importlib.util.spec_from_file_location("trace_benchmark", path)

@@ -97,8 +97,9 @@ def test_the_workers_epoch_is_each_env_run_alone_then_merged(tmp_path):
 
     from safegrasp.algos import PPOLagrangian
     from safegrasp.algos.buffer import RolloutBuffer
+    from safegrasp.envs.make import make_env
     from safegrasp.rollout import SegmentWorker, collect_in_workers
-    from safegrasp.train import _make_vector, make_env
+    from safegrasp.train import _make_vector
 
     cfg = toy_config("cppo", tmp_path, epochs=1, vector="workers")
     cfg = replace(cfg, normalize_obs=True)
@@ -356,7 +357,7 @@ def test_hierarchical_needs_the_full_observation():
 
 def test_reward_weights_reach_the_env_and_survive_the_saved_config(tmp_path):
     from safegrasp.envs.config import RewardConfig
-    from safegrasp.train import make_env
+    from safegrasp.envs.make import make_env
 
     cfg = TrainConfig.from_dict({"reward": {"precision": 2.0, "push": -1.0}})
     assert cfg.reward == replace(TrainConfig().reward, precision=2.0, push=-1.0)  # on the recipe's
@@ -370,7 +371,7 @@ def test_reward_weights_reach_the_env_and_survive_the_saved_config(tmp_path):
 
 
 def test_the_start_curriculum_is_for_training_only():
-    from safegrasp.train import make_env
+    from safegrasp.envs.make import make_env
 
     cfg = TrainConfig(env="safegrasp/PandaPlace-v0", curriculum={"near": 0.5, "air": 0.25})
     trained, shown = make_env(cfg, training=True).unwrapped, make_env(cfg).unwrapped
@@ -429,8 +430,8 @@ def test_an_epoch_keeps_each_step_s_observation_from_an_env_that_reuses_its_arra
 
     from safegrasp.algos import PPOLagrangian
     from safegrasp.algos.buffer import RolloutBuffer
+    from safegrasp.envs.make import make_env
     from safegrasp.rollout import collect_epoch
-    from safegrasp.train import make_env
 
     cfg = toy_config("ppo", "unused", epochs=1)
 

@@ -13,9 +13,11 @@ the object already held (the training starts ``start_holding``, ``start_air``,
 
 from __future__ import annotations
 
+import gymnasium as gym
 import numpy as np
 
 from safegrasp.envs import observation as obs_lib
+from safegrasp.envs import task_of
 
 CRUISE_HEIGHT = 0.26
 """End-effector height (m) for moves across the table: above the default obstacles."""
@@ -140,10 +142,6 @@ def run_scripted(
     """
     if action_noise < 0:
         raise ValueError(f"action_noise={action_noise!r} must be >= 0")
-    import gymnasium as gym
-
-    from safegrasp.envs import task_of
-
     env = gym.make(env_id, object=object_name, obs_mode="full", **env_options)
     policy = policy or ScriptedGrasp("full", task_of(env_id))
     successes, costs, returns, lengths, retries = 0, [], [], [], 0

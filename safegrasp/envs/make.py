@@ -1,0 +1,31 @@
+"""One environment of a training run, from the run's config: what evaluation, videos,
+reports, sweeps, demonstrations and the runner all build their envs with."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import gymnasium as gym
+
+if TYPE_CHECKING:
+    from safegrasp.config import TrainConfig
+
+
+def make_env(
+    cfg: TrainConfig, render_mode: str | None = None, training: bool = False, **overrides
+) -> gym.Env:
+    """One environment of the run ``cfg`` (``overrides`` change safegrasp options, e.g.
+    object); ``training`` adds the training-only start curricula (``cfg.starts()``).
+    A hierarchical policy's env pays each phase its own reward terms."""
+    kwargs: dict = {"max_episode_steps": cfg.max_ep_len}
+    if cfg.env.startswith("safegrasp/"):
+        kwargs.update(
+            **cfg.env_options(),
+            phase_rewards=cfg.policy == "hierarchical",
+            reward=cfg.reward,
+            **(cfg.starts() if training else {}),
+        )
+        kwargs.update(overrides)
+        if render_mode:
+            kwargs["render_mode"] = render_mode
+    return gym.make(cfg.env, **kwargs)

@@ -478,3 +478,20 @@ def test_the_info_names_the_episodes_kind_of_start():
     env.close()
     assert kinds == {"layout", "near", "holding"}
     assert make().reset(seed=0)[1]["start"] == "layout"  # evaluation: the paper's start
+
+
+def test_reset_options_ask_for_a_kind_of_start_whatever_the_curriculum():
+    env = make("safegrasp/PandaPlace-v0", start_near=1.0)  # the curriculum: near starts only
+    _, info = env.reset(seed=0, options={"start": "holding"})
+    u = env.unwrapped
+    assert info["start"] == "holding" and u.grasped and (u.steps, u.cost_total) == (0, 0.0)
+    _, info = env.reset(seed=0, options={"start": "layout"})
+    np.testing.assert_allclose(u.panda.ee_position(), u.config.layout.ee_start, atol=2e-3)
+    assert info["start"] == "layout" and not u.grasped
+    assert env.reset(seed=0)[1]["start"] == "near"  # no option: the curriculum's draw
+    with pytest.raises(ValueError, match=r"start='shelf'; choose one of \['layout', 'near'"):
+        env.reset(seed=0, options={"start": "shelf"})
+    with pytest.raises(ValueError, match=r"unknown reset option\(s\) \['begin'\]"):
+        env.reset(seed=0, options={"begin": "near"})
+    with pytest.raises(ValueError, match="start='air' needs the place task"):
+        make().reset(seed=0, options={"start": "air"})

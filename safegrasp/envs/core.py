@@ -29,7 +29,15 @@ from safegrasp.envs.rewards import (
     phase_reward_terms,
     reward_terms,
 )
-from safegrasp.envs.starts import HELD_STARTS, air_spot, ee_start, object_spot, pick_up, start_kind
+from safegrasp.envs.starts import (
+    HELD_STARTS,
+    START_KINDS,
+    air_spot,
+    ee_start,
+    object_spot,
+    pick_up,
+    start_kind,
+)
 from safegrasp.grasp import (
     AdaptiveGripper,
     GripValidator,
@@ -122,7 +130,7 @@ class SafeGraspEnv(gym.Env):
             lay.obstacle_range
         )
         self.obstacle_center = np.array([obs_xy[0], obs_xy[1], lay.obstacle_size[2] / 2])
-        kind = self.start = start_kind(self.config, rng)
+        kind = self.start = self._start_of(options, rng)
         obj_xy, base, lift = object_spot(kind, self.config, rng, obj_xy)
         self._build_props(obj_xy, obj_yaw, obs_xy, base)
         self.geom = self._geometry()
@@ -141,7 +149,23 @@ class SafeGraspEnv(gym.Env):
         self._last_obs = self._observe()
         if kind in HELD_STARTS:
             pick_up(self, lift, air_spot(rng) if kind == "air" else None)
+            self.steps, self.cost_total = 0, 0.0  # the episode starts once it is held
+            self.coordinator.retries = 0
         return self._last_obs.copy(), self._info(cost=0.0, success=False, terms={})
+
+    def _start_of(self, options: dict | None, rng: np.random.Generator) -> str:
+        """The kind of start ``options["start"]`` asks for, else the curriculum's draw."""
+        unknown = sorted(set(options or {}) - {"start"})
+        if unknown:
+            raise ValueError(f"unknown reset option(s) {unknown}; allowed: ['start']")
+        kind = (options or {}).get("start")
+        if kind is None:
+            return start_kind(self.config, rng)
+        if kind not in START_KINDS:
+            raise ValueError(f"start={kind!r}; choose one of {list(START_KINDS)}")
+        if kind in ("route", "air") and self.config.task != "place":
+            raise ValueError(f"start={kind!r} needs the place task (got {self.config.task!r})")
+        return kind
 
     def _geometry(self) -> ObjectGeometry:
         if self.config.uses("geometry"):

@@ -21,8 +21,9 @@ are unchanged), in this order:
 - "layout": the rest.
 
 A held start runs the env's own steps (close until the grip validates, lift, hold
-until it validates again) and then zeroes the episode's counters; the one-off
-contact bonuses count as paid.
+until it validates again); the env then zeroes the episode's counters, and the
+one-off contact bonuses count as paid. ``env.reset(options={"start": KIND})`` asks
+for one kind of start whatever the curriculum's probabilities.
 """
 
 from __future__ import annotations
@@ -63,6 +64,8 @@ where the reach limit stops the hand."""
 AIR_STEPS = 40
 """Steps an air start may take to carry the object to its point."""
 HELD_STARTS = ("holding", "route", "air")
+START_KINDS = ("layout", "near", *HELD_STARTS)
+"""Every kind of start, for ``reset(options={"start": ...})``."""
 """The kinds of start that begin with the object picked up (:func:`pick_up`)."""
 
 
@@ -133,8 +136,8 @@ def pick_up(env: SafeGraspEnv, lift: float = HOLD_LIFT, air: np.ndarray | None =
     """From the grasp point: close until the grip validates (at most ``HOLD_STEPS``),
     lift ``lift`` m, hold until the grip validates again (the lift's jerk can flag a
     slip); with ``air``, carry the object there (straight up to its height, then across,
-    ``AIR_STEPS`` at most) and hold again; then zero the episode's counters (steps,
-    cost, retries)."""
+    ``AIR_STEPS`` at most) and hold again. Only the env's public ``step`` moves it; the
+    env then zeroes its own counters (``SafeGraspEnv.reset``)."""
 
     def hold() -> None:
         for _ in range(HOLD_STEPS):
@@ -156,4 +159,3 @@ def pick_up(env: SafeGraspEnv, lift: float = HOLD_LIFT, air: np.ndarray | None =
         move_object(env, np.array([x, y, air[2]]), AIR_STEPS // 2)
         move_object(env, air, AIR_STEPS // 2)
         hold()
-    env.steps, env.cost_total, env.coordinator.retries = 0, 0.0, 0

@@ -15,15 +15,18 @@ from safegrasp import render, stages
 from safegrasp.config import TrainConfig, load_config, read_table
 from safegrasp.report import compare as comparison
 from safegrasp.report import write_report
-from safegrasp.sim import OBJECT_NAMES
+from safegrasp.sim import HELD_OUT, OBJECT_NAMES
 from safegrasp.sweep import load_sweep, run_sweep
-
-OBJECTS_HELP = "object names (cube tea_box teacup soap remote) or 'all'"
 
 
 def _objects(names: tuple[str, ...]) -> list[str]:
-
-    return list(OBJECT_NAMES) if not names or "all" in names else list(names)
+    """Object names or files, with 'all' for the paper's five and 'held_out' for the
+    household objects kept out of training."""
+    out: list[str] = []
+    for name in names or ("all",):
+        group = {"all": OBJECT_NAMES, "held_out": HELD_OUT}.get(name, (name,))
+        out += [n for n in group if n not in out]
+    return out
 
 
 @dataclass
@@ -71,7 +74,8 @@ class Eval:
     run_dir: tyro.conf.Positional[str]
     """The run directory to evaluate."""
     objects: tuple[str, ...] = ("all",)
-    """Objects to evaluate on: names or 'all'."""
+    """Objects to evaluate on: names, object files (.toml), 'all' (the paper's five) or
+    'held_out' (the household objects kept out of training)."""
     episodes: int = 40
     """Seeded episodes per object."""
     seed: int = 10_000

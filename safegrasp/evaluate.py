@@ -28,7 +28,7 @@ from safegrasp.checkpoint import CheckpointError, load_checkpoint, write_json, w
 from safegrasp.config import CHECKPOINT, FINAL, TrainConfig, load_config
 from safegrasp.envs.make import make_env
 from safegrasp.metrics import failure_text, fmt, summarize
-from safegrasp.sim import OBJECT_NAMES
+from safegrasp.sim import OBJECT_NAMES, get_spec
 
 PAPER_TRANSFER = {"cube": 0.99, "tea_box": 0.95, "soap": 0.90, "teacup": 0.87, "remote": 0.85}
 """The paper's Figure 3: zero-shot success rate per object (40 attempts each)."""
@@ -150,9 +150,8 @@ def evaluate(
     """Evaluate a run on ``objects``; write episodes.jsonl, eval.json and eval.md; return the metrics."""
     run_dir = Path(run_dir)
     objects = list(objects or OBJECT_NAMES)
-    bad = [o for o in objects if o not in OBJECT_NAMES]
-    if bad:
-        raise ValueError(f"unknown object(s) {bad}; choose from {list(OBJECT_NAMES)} or 'all'")
+    for name in objects:
+        get_spec(name)  # a shipped name or an object file; else a clear error, before any episode
     if episodes < 1:
         raise ValueError(f"episodes={episodes} must be >= 1")
     actor, trained = load_policy(run_dir)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from safegrasp.grasp import extract_geometry
-from safegrasp.sim import CATALOGUE, OBJECT_NAMES, World
+from safegrasp.sim import OBJECT_NAMES, World, catalogue
 from safegrasp.sim.objects import build_object
 
 
@@ -18,14 +18,14 @@ def world():
 def place(world, name, xy, yaw):
     if "object" in world.bodies:
         world.remove("object")
-    build_object(world, CATALOGUE[name], np.array(xy), yaw)
+    build_object(world, catalogue()[name], np.array(xy), yaw)
     return extract_geometry(world, "object")
 
 
 @pytest.mark.parametrize("name", OBJECT_NAMES)
 @pytest.mark.parametrize("yaw", [0.0, 0.7, -1.3, 2.9])
 def test_extents_pose_and_mass(world, name, yaw):
-    spec = CATALOGUE[name]
+    spec = catalogue()[name]
     g = place(world, name, (0.5, 0.1), yaw)
     np.testing.assert_allclose(g.extents, spec.size, atol=1e-6)
     np.testing.assert_allclose(g.center, [0.5, 0.1, spec.height / 2], atol=1e-3)

@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 
 from safegrasp.grasp import ObjectGeometry, grasp_yaw, wrap_half_turn
-from safegrasp.sim import CATALOGUE
+from safegrasp.sim import catalogue
 
 
 def geom(name, yaw, appendage=None):
-    spec = CATALOGUE[name]
+    spec = catalogue()[name]
     kind = "cylinder" if spec.shape == "cup" else "box"
     if spec.shape == "cup" and appendage is None:
         appendage = yaw
@@ -29,7 +29,7 @@ def test_long_objects_are_grasped_across_their_short_axis(name, yaw):
     chosen = grasp_yaw(g, current_yaw=0.3)
     short_axis = yaw + np.pi / 2  # size y < size x for these objects
     assert line_angle(chosen, short_axis) < 1e-6
-    assert g.width_along(chosen) == pytest.approx(min(CATALOGUE[name].size[:2]))
+    assert g.width_along(chosen) == pytest.approx(min(catalogue()[name].size[:2]))
     assert -np.pi / 2 <= chosen < np.pi / 2
 
 

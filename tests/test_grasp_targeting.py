@@ -5,7 +5,7 @@ import pytest
 
 from safegrasp.grasp import extract_geometry, grasp_offset, grasp_point
 from safegrasp.grasp.targeting import PALM_CLEARANCE, TIP_CLEARANCE
-from safegrasp.sim import CATALOGUE, OBJECT_NAMES, World
+from safegrasp.sim import OBJECT_NAMES, World, catalogue
 from safegrasp.sim.objects import build_object
 
 
@@ -21,10 +21,10 @@ def world():
 def test_grasp_point_is_inside_the_body_and_reachable(world, name, yaw):
     if "object" in world.bodies:
         world.remove("object")
-    build_object(world, CATALOGUE[name], np.array([0.55, -0.05]), yaw)
+    build_object(world, catalogue()[name], np.array([0.55, -0.05]), yaw)
     g = extract_geometry(world, "object")
     p = grasp_point(g)
-    h = CATALOGUE[name].height
+    h = catalogue()[name].height
     # Horizontally at the body's centre; vertically inside the body.
     np.testing.assert_allclose(p[:2], [0.55, -0.05], atol=1e-4)
     assert TIP_CLEARANCE - 1e-9 <= p[2] <= h
@@ -36,7 +36,7 @@ def test_grasp_point_is_inside_the_body_and_reachable(world, name, yaw):
 def test_teacup_grasp_point_is_in_its_body_not_its_handle(world):
     if "object" in world.bodies:
         world.remove("object")
-    spec = CATALOGUE["teacup"]
+    spec = catalogue()["teacup"]
     build_object(world, spec, np.array([0.5, 0.0]), 0.6)
     p = grasp_point(extract_geometry(world, "object"))
     radius = spec.size[0] / 2
@@ -50,7 +50,7 @@ def test_the_guarded_descent_lets_the_fingers_down_only_around_the_object(world)
 
     if "object" in world.bodies:
         world.remove("object")
-    build_object(world, CATALOGUE["cube"], np.array([0.5, 0.0]), 0.3)
+    build_object(world, catalogue()["cube"], np.array([0.5, 0.0]), 0.3)
     g = extract_geometry(world, "object")
     p = grasp_point(g)
     floor = g.center[2] + g.extents[2] / 2 + TIP_CLEARANCE

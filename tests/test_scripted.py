@@ -21,9 +21,9 @@ def test_scripted_place_puts_the_object_in_the_cabinet(obj):
 
 
 def test_catalogue_objects_fit_the_gripper():
-    from safegrasp.sim import CATALOGUE
+    from safegrasp.sim import catalogue
 
-    for spec in CATALOGUE.values():
+    for spec in catalogue().values():
         assert spec.fits_gripper(), spec.name
 
 

@@ -13,9 +13,9 @@ from dataclasses import dataclass, field, fields
 from safegrasp.grasp import PROCESSES
 from safegrasp.grasp.gripping import GripConfig
 from safegrasp.grasp.validation import ValidationConfig
-from safegrasp.sim.objects import OBJECT_NAMES
+from safegrasp.sim.objects import get_spec
 from safegrasp.sim.panda import PandaConfig
-from safegrasp.sim.world import PhysicsConfig
+from safegrasp.sim.world import GRAVITY, PhysicsConfig
 
 TASKS = ("reach", "lift", "place")
 OBS_MODES = ("paper", "full")
@@ -178,7 +178,8 @@ class EnvConfig:
     task: str = "lift"
     """One of "reach", "lift", "place"."""
     object: str = "cube"
-    """Catalogue name: cube, tea_box, teacup, soap, remote."""
+    """A shipped object's name (cube, tea_box, teacup, soap, remote, the household
+    objects of ``safegrasp/objects``) or the path of an object file (``.toml``)."""
     obs_mode: str = "paper"
     """"paper": the 8-dim vector; "full": plus the Grasp Mechanics features."""
     grasp_mechanics: tuple[str, ...] = PROCESSES
@@ -255,8 +256,14 @@ class EnvConfig:
     def __post_init__(self) -> None:
         if self.task not in TASKS:
             raise ValueError(f"unknown task {self.task!r}; choose one of {list(TASKS)}")
-        if self.object not in OBJECT_NAMES:
-            raise ValueError(f"unknown object {self.object!r}; choose one of {list(OBJECT_NAMES)}")
+        spec = get_spec(self.object)  # a shipped name or a file; a clear error otherwise
+        hold = 2 * spec.friction * self.grip.max_force  # the fingers' friction at full force
+        if spec.mass * GRAVITY > hold:
+            raise ValueError(
+                f"object {self.object!r}: mass={spec.mass!r} kg weighs {spec.mass * GRAVITY:.1f} N; "
+                f"the gripper holds at most {hold:.1f} N (2 x friction {spec.friction:g} x "
+                f"max_force {self.grip.max_force:g} N)"
+            )
         if self.obs_mode not in OBS_MODES:
             raise ValueError(f"unknown obs_mode {self.obs_mode!r}; choose one of {list(OBS_MODES)}")
         if isinstance(self.grasp_mechanics, str):

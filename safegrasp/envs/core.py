@@ -175,11 +175,11 @@ class SafeGraspEnv(gym.Env):
 
     def _goal(self) -> np.ndarray:
         """Where the object's centre should end up (m, world)."""
-        lay, h = self.config.layout, self.spec_obj.height
+        lay, h = self.config.layout, self.spec_obj.centre_height
         if self.config.task == "place":
-            return np.array([*lay.cabinet_center, lay.shelf_height + h / 2])
+            return np.array([*lay.cabinet_center, lay.shelf_height + h])
         pos = self.world.pose("object")[0]
-        return np.array([pos[0], pos[1], self.config.lift_height + h / 2])
+        return np.array([pos[0], pos[1], self.config.lift_height + h])
 
     def _target_yaw(self, holding: bool, current: float) -> float:
         if holding or not self.config.uses("orientation"):
@@ -332,17 +332,17 @@ class SafeGraspEnv(gym.Env):
         return d, max(0.0, float(self.goal[2] - self.geom.center[2]))
 
     def _success(self, ee: np.ndarray, grasped: bool) -> bool:
-        cfg, h = self.config, self.spec_obj.height
+        cfg, h = self.config, self.spec_obj.centre_height
         center = self.world.pose("object")[0]
         if cfg.task == "reach":
             return bool(np.linalg.norm(ee - self._grasp_target()) <= cfg.reach_tolerance)
         if cfg.task == "lift":
-            return bool(grasped and center[2] - h / 2 >= cfg.lift_height)
+            return bool(grasped and center[2] - h >= cfg.lift_height)
         lay = cfg.layout
         inside = np.all(
             np.abs(center[:2] - np.array(lay.cabinet_center)) <= np.array(lay.cabinet_inner) / 2
         )
-        on_shelf = abs(center[2] - h / 2 - lay.shelf_height) <= 0.01
+        on_shelf = abs(center[2] - h - lay.shelf_height) <= 0.01
         released = not np.any(self.forces > 0.0)
         resting = np.linalg.norm(self.world.velocity("object")[0]) < REST_SPEED
         return bool(inside and on_shelf and released and resting)

@@ -101,7 +101,10 @@ class ScriptedGrasp:
                 self.retries += 1
                 return self._towards(ee, ee, -1.0)
             if self.task != "place":
-                return self._towards(ee, np.array([*ee[:2], self.lift_z]), 1.0)
+                z = self.lift_z
+                if self.full:  # a tall object held high: as far as its goal needs
+                    z = max(z, ee[2] + self._get(obs, "goal_offset")[2] + 0.02)
+                return self._towards(ee, np.array([*ee[:2], z]), 1.0)
             if ee[2] < CRUISE_HEIGHT - 0.02:
                 return self._towards(ee, np.array([*ee[:2], CRUISE_HEIGHT]), 1.0)
             self.stage, self.timer = "carry", 0

@@ -1,7 +1,7 @@
 """Process 1, geometry extraction: what the object is, from PyBullet's shape data.
 
-The body is the largest collision shape (the part to grasp); any other shape
-(a cup's handle) is an appendage whose direction we record so the gripper can
+The body is the largest collision shape (the part to grasp); any other shape beside
+it (a cup's handle) is an appendage whose direction we record so the gripper can
 keep clear of it.
 """
 
@@ -32,11 +32,19 @@ class ObjectGeometry:
     """Total mass, kg."""
     friction: float
     """Lateral friction coefficient of the body."""
+    top: float | None = None
+    """Top of the whole object above the table, m, where a part stands on the body (a
+    bottle's neck); None: the body's own top."""
 
     @property
     def height(self) -> float:
         """Top of the body above the table, m."""
         return float(self.center[2] + self.extents[2] / 2)
+
+    @property
+    def overall_top(self) -> float:
+        """Top of the whole object, m: what the palm must clear."""
+        return self.height if self.top is None else max(self.height, self.top)
 
     def width_along(self, angle: float) -> float:
         """Horizontal width of the body measured along world angle ``angle`` (rad), m."""
@@ -52,7 +60,11 @@ def extract_geometry(world: World, name: str = "object") -> ObjectGeometry:
     if not parts:
         raise ValueError(f"body {name!r} has no collision shape to grasp")
     body = max(parts, key=lambda s: float(np.prod(s.extents)))
-    others = [s for s in parts if s is not body]
+    # A part beside the body is an appendage to keep clear of (a handle); one on top of
+    # it (a bottle's neck, a cap) is not in the fingers' way.
+    others = [
+        s for s in parts if s is not body and np.hypot(*(s.position - body.position)[:2]) > 0.005
+    ]
     appendage_yaw = None
     if others:
         d = others[0].position - body.position
@@ -66,4 +78,5 @@ def extract_geometry(world: World, name: str = "object") -> ObjectGeometry:
         appendage_yaw=appendage_yaw,
         mass=world.mass(name),
         friction=world.friction(name),
+        top=max(float(p.position[2] + p.extents[2] / 2) for p in parts),
     )

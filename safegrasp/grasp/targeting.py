@@ -2,7 +2,7 @@
 
 The grasp point is the centre of the body (a cup's body, never its handle),
 at a height where the finger pads cover the body but the palm stays clear of
-its top and the fingertips clear of the table.
+the object's top (a bottle's neck included) and the fingertips clear of the table.
 """
 
 from __future__ import annotations
@@ -22,6 +22,8 @@ def grasp_point(geom: ObjectGeometry) -> np.ndarray:
     bottom = geom.center[2] - geom.extents[2] / 2
     h = geom.extents[2]
     z = bottom + max(h / 2, h - PALM_CLEARANCE, TIP_CLEARANCE)
+    if geom.overall_top > geom.height:  # the palm clears a neck or a cap too
+        z = max(z, geom.overall_top - PALM_CLEARANCE)
     return np.array([geom.center[0], geom.center[1], z])
 
 
@@ -52,7 +54,7 @@ def guard_descent(
     pushing down (``EnvConfig.guard_slide``).
     """
     target = np.array(target, dtype=float)
-    floor = geom.center[2] + geom.extents[2] / 2 + TIP_CLEARANCE
+    floor = geom.overall_top + TIP_CLEARANCE
     off = np.asarray(grasp)[:2] - target[:2]
     distance = float(np.hypot(*off))
     if target[2] < floor:

@@ -1,11 +1,19 @@
 """The simulation layer: the only package that imports PyBullet."""
 
-from safegrasp.sim.objects import CATALOGUE, OBJECT_NAMES, UNSEEN_OBJECTS, ObjectSpec, get_spec
+from safegrasp.sim.objects import (
+    HELD_OUT,
+    OBJECT_NAMES,
+    UNSEEN_OBJECTS,
+    ObjectSpec,
+    catalogue,
+    get_spec,
+    read_object,
+)
 from safegrasp.sim.panda import MAX_OPENING, Panda, PandaConfig
 from safegrasp.sim.world import PhysicsConfig, World
 
 __all__ = [
-    "CATALOGUE",
+    "HELD_OUT",
     "MAX_OPENING",
     "OBJECT_NAMES",
     "UNSEEN_OBJECTS",
@@ -14,5 +22,7 @@ __all__ = [
     "PandaConfig",
     "PhysicsConfig",
     "World",
+    "catalogue",
     "get_spec",
+    "read_object",
 ]

@@ -23,7 +23,7 @@ import tyro
 from safegrasp.algos import ALGOS, PPOConfig, RunningNormalizer
 from safegrasp.checkpoint import CheckpointError, load_checkpoint
 from safegrasp.envs import EnvConfig, task_of
-from safegrasp.envs.config import LAYOUTS, START_OPTIONS, RewardConfig
+from safegrasp.envs.config import LAYOUTS, START_OPTIONS, Randomize, RewardConfig
 from safegrasp.envs.observation import index
 from safegrasp.envs.phases import TASK_PHASES
 from safegrasp.grasp import PROCESSES, GripConfig
@@ -45,6 +45,7 @@ LIFT_REWARD = RewardConfig(
 RECIPE_PPO = PPOConfig(log_std_init=-1.0)
 """The paper's hyperparameters with a smaller initial action noise (std 0.37)."""
 
+TUPLE_KEYS = ("hidden_sizes", "pid_gains")
 StageOnly = tyro.conf.Suppress
 """A field that the recipes' stages set (Place's pick, skill reuse): a key of config
 files, not a flag of ``safegrasp train``."""
@@ -127,6 +128,9 @@ class TrainConfig:
     also descends the squared error to the demonstrated actions, weighted
     ``DEMO_WEIGHT`` (:mod:`safegrasp.demos`; safegrasp envs, obs_mode full). Their steps
     and cost count as the run's."""
+    randomize: StageOnly[Randomize] = field(default_factory=Randomize)
+    """Training envs only: domain randomisation of every reset (``[randomize]`` in a config
+    file, ``safegrasp.envs.config.Randomize``; off by default)."""
     layout: StageOnly[str] = ""
     """The scene (``safegrasp.envs.config.LAYOUTS``: ``lift`` or ``place``); empty: the
     task's own. Place's recipe learns its pick as Lift in Place's scene."""
@@ -187,7 +191,9 @@ class TrainConfig:
             raise ValueError("freeze_reused=True freezes reused phases: it needs init_from")
         if self.env.startswith("safegrasp/"):
             # validates object, obs_mode and the options now
-            EnvConfig.from_kwargs(task=task_of(self.env), **self.env_options(), **self.starts())
+            EnvConfig.from_kwargs(
+                task=task_of(self.env), **self.env_options(), **self.training_options()
+            )
 
     def env_options(self) -> dict:
         """The safegrasp env options (``EnvConfig`` fields) of this run, but the start
@@ -207,6 +213,11 @@ class TrainConfig:
             "goal_after_grip": self.goal_after_grip,
             **({"layout": LAYOUTS[self.layout]} if self.layout else {}),
         }
+
+    def training_options(self) -> dict:
+        """The env options of training envs only: the start curricula and the
+        randomisation (evaluation starts at the layout's start, unrandomised)."""
+        return {**self.starts(), "randomize": self.randomize}
 
     def starts(self) -> dict[str, float]:
         """The training envs' start curricula (``EnvConfig.start_*``)."""
@@ -249,15 +260,15 @@ class TrainConfig:
         unknown = sorted(set(data) - known)
         if unknown:
             raise ValueError(f"unknown training option(s) {unknown}; valid: {sorted(known)}")
-        for name, kind in (("ppo", PPOConfig), ("reward", RewardConfig)):
+        for name, kind in (("ppo", PPOConfig), ("reward", RewardConfig), ("randomize", Randomize)):
             if name in data:
                 table = dict(data[name])
                 valid = {f.name for f in fields(kind)}
                 bad = sorted(set(table) - valid)
                 if bad:
                     raise ValueError(f"unknown {name} option(s) {bad}; valid: {sorted(valid)}")
-                for key in ("hidden_sizes", "pid_gains"):
-                    if key in table:
+                for key in (*TUPLE_KEYS, *(f.name for f in fields(Randomize))):
+                    if key in table and isinstance(table[key], list):
                         table[key] = tuple(table[key])
                 data[name] = replace(getattr(default, name), **table)
         if "grasp_mechanics" in data:

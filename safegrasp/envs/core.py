@@ -14,6 +14,7 @@ position, clipped to the workspace; ``g > 0`` closes the gripper.
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Any
 
 import gymnasium as gym
@@ -22,6 +23,7 @@ import numpy as np
 from safegrasp.envs import observation as obs_lib
 from safegrasp.envs.config import PREGRASP_HEIGHT, EnvConfig
 from safegrasp.envs.phases import NEAR_GRASP, Coordinator, in_release_zone
+from safegrasp.envs.randomize import draw_force, draw_object, draw_obstacle
 from safegrasp.envs.rewards import (
     ContactMemory,
     StepSignals,
@@ -111,7 +113,7 @@ class SafeGraspEnv(gym.Env):
                 self.world.remove(name)
         build_table(self.world)
         build_object(self.world, self.spec_obj, obj_xy, obj_yaw, base=obj_base)
-        build_obstacle(self.world, obstacle_xy, lay.obstacle_size)
+        build_obstacle(self.world, obstacle_xy, self.obstacle_size)
         if cfg.task == "place":
             build_cabinet(
                 self.world,
@@ -123,13 +125,20 @@ class SafeGraspEnv(gym.Env):
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
-        lay, rng = self.config.layout, self.np_random
+        lay, rng, rz = self.config.layout, self.np_random, self.config.randomize
+        if rz.active:  # drawn first; without randomisation no draw is taken
+            self.spec_obj = draw_object(rz, rng)
+            grip = replace(self.config.grip, max_force=draw_force(rz, rng))
+            self.gripper = AdaptiveGripper(grip)
         obj_xy = np.array(lay.object_center) + rng.uniform(-1, 1, 2) * np.array(lay.object_range)
         obj_yaw = float(rng.uniform(-lay.object_yaw_range, lay.object_yaw_range))
         obs_xy = np.array(lay.obstacle_center) + rng.uniform(-1, 1, 2) * np.array(
             lay.obstacle_range
         )
-        self.obstacle_center = np.array([obs_xy[0], obs_xy[1], lay.obstacle_size[2] / 2])
+        self.obstacle_size = lay.obstacle_size
+        if rz.active:
+            obs_xy, self.obstacle_size = draw_obstacle(rz, rng, obs_xy, lay.obstacle_size)
+        self.obstacle_center = np.array([obs_xy[0], obs_xy[1], self.obstacle_size[2] / 2])
         kind = self.start = self._start_of(options, rng)
         obj_xy, base, lift = object_spot(kind, self.config, rng, obj_xy)
         self._build_props(obj_xy, obj_yaw, obs_xy, base)

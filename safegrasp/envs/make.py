@@ -15,7 +15,8 @@ def make_env(
     cfg: TrainConfig, render_mode: str | None = None, training: bool = False, **overrides
 ) -> gym.Env:
     """One environment of the run ``cfg`` (``overrides`` change safegrasp options, e.g.
-    object); ``training`` adds the training-only start curricula (``cfg.starts()``).
+    object); ``training`` adds the training-only start curricula and randomisation
+    (``cfg.training_options()``).
     A hierarchical policy's env pays each phase its own reward terms."""
     kwargs: dict = {"max_episode_steps": cfg.max_ep_len}
     if cfg.env.startswith("safegrasp/"):
@@ -23,7 +24,7 @@ def make_env(
             **cfg.env_options(),
             phase_rewards=cfg.policy == "hierarchical",
             reward=cfg.reward,
-            **(cfg.starts() if training else {}),
+            **(cfg.training_options() if training else {}),
         )
         kwargs.update(overrides)
         if render_mode:

@@ -41,7 +41,8 @@ def test_each_reset_draws_an_object_obstacle_and_grip_within_the_ranges_seeded()
         assert 0.025 <= min(size[:2]) <= 0.06 and 0.02 <= size[2] <= 0.10
         assert 0.03 <= mass <= 0.3 and 30.0 <= force <= 40.0
         assert all(
-            0.8 * a - 1e-3 <= b <= 1.2 * a + 1e-3 for a, b in zip((0.10, 0.03, 0.18), obstacle)
+            0.8 * a - 1e-3 <= b <= 1.2 * a + 1e-3
+            for a, b in zip((0.10, 0.03, 0.18), obstacle, strict=True)
         )
     assert len({d[1] for d in draws}) == 12  # a new object every reset
     geom = env.unwrapped.geom

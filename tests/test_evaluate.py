@@ -259,3 +259,31 @@ def test_the_route_trace_counts_the_same_touches_as_the_evaluation(tiny_run):
         assert (r["crossing"] is None) == (r["route"] == "never crossed")
     counts = [int(part.split(": ")[1].split()[0]) for part in trace.summary(records).split("; ")]
     assert sum(counts) == len(records)  # each episode in one route's line
+
+
+def test_the_transfer_benchmark_reports_the_paper_s_objects_and_the_held_out_apart(
+    tiny_run, tmp_path, monkeypatch, capsys
+):
+    import importlib.util
+    import shutil
+    import sys
+    from pathlib import Path
+
+    from safegrasp.sim import HELD_OUT
+
+    path = Path(__file__).parents[1] / "benchmarks" / "transfer.py"
+    spec = importlib.util.spec_from_file_location("transfer_benchmark", path)
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    run = tmp_path / "run"
+    shutil.copytree(tiny_run, run)
+    figure = tmp_path / "fig3.png"
+    argv = ["transfer.py", "--runs", str(run), "--episodes", "1", "--figure", str(figure)]
+    monkeypatch.setattr(sys, "argv", argv)
+    bench.main()
+    out = capsys.readouterr().out
+    paper, held = out.split("Held-out household objects")
+    assert "| tea_box |" in paper and "| 95% |" in paper  # the paper's column
+    assert all(f"| {name} |" in held for name in HELD_OUT) and "| cube |" not in held
+    assert figure.stat().st_size > 0
+    assert len(json.loads((run / "eval.json").read_text())["objects"]) == 5 + len(HELD_OUT)

@@ -14,7 +14,6 @@ another with ``base = "other.toml"``).
 from __future__ import annotations
 
 import json
-import tomllib
 from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
 
@@ -26,6 +25,7 @@ from safegrasp.envs import EnvConfig, task_of
 from safegrasp.envs.config import LAYOUTS, START_OPTIONS, Randomize, RewardConfig
 from safegrasp.envs.observation import index
 from safegrasp.envs.phases import TASK_PHASES
+from safegrasp.files import read_toml
 from safegrasp.grasp import PROCESSES, GripConfig
 from safegrasp.grasp.validation import ValidationConfig
 from safegrasp.sim.panda import PandaConfig
@@ -285,14 +285,9 @@ class TrainConfig:
 
 def read_table(path: Path, seen: tuple[Path, ...] = ()) -> dict:
     """A config file's keys, its ``base`` chain merged in (TOML only)."""
-    if not path.is_file():
-        raise ValueError(f"config file {path} does not exist")
-    if path.suffix == ".json":
+    if path.suffix == ".json" and path.is_file():
         return json.loads(path.read_text())
-    try:
-        data = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise ValueError(f"config file {path} is not valid TOML: {exc}") from None
+    data = read_toml(path, "config file")
     base = data.pop("base", None)
     if base is None:
         return data

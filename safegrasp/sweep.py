@@ -30,7 +30,6 @@ import json
 import multiprocessing as mp
 import os
 import time
-import tomllib
 import traceback
 from dataclasses import dataclass, fields, replace
 from pathlib import Path
@@ -38,6 +37,7 @@ from pathlib import Path
 from safegrasp.algos import PPOConfig
 from safegrasp.checkpoint import write_json
 from safegrasp.config import FINAL, TrainConfig
+from safegrasp.files import read_toml
 from safegrasp.logger import read_csv
 from safegrasp.report.compare import ensure_run
 from safegrasp.sim import OBJECT_NAMES
@@ -69,12 +69,7 @@ class RunSpec:
 def load_sweep(path: str | Path, out: str | Path) -> list[RunSpec]:
     """Expand the grid of a sweep file into runs under ``out``; unknown keys are errors."""
     path = Path(path)
-    if not path.is_file():
-        raise ValueError(f"sweep file {path} does not exist")
-    try:
-        data = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise ValueError(f"sweep file {path} is not valid TOML: {exc}") from None
+    data = read_toml(path, "sweep file")
     return expand(data, Path(out))
 
 

@@ -28,13 +28,13 @@ A compound's first part is its body, the part to grasp; the others hang on it
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 
+from safegrasp.files import read_toml
 from safegrasp.sim.world import World
 
 FINGER_GAP_OPEN = 0.071
@@ -196,12 +196,7 @@ def _vec(value, n: int, key: str, where: str) -> tuple[float, ...]:
 def read_object(path: str | Path) -> ObjectSpec:
     """The object a TOML file describes (see the module); a bad file is a clear error."""
     path = Path(path)
-    if not path.is_file():
-        raise ValueError(f"object file {path} does not exist")
-    try:
-        data = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise ValueError(f"object file {path} is not valid TOML: {exc}") from None
+    data = read_toml(path, "object file")
     where = f"object file {path}"
     keys = {"name", "shape", "size", "mass", "friction", "color", "handle_size", "handle_mass"}
     keys |= {"parts", "urdf"}

@@ -131,6 +131,10 @@ class TrainConfig:
     randomize: StageOnly[Randomize] = field(default_factory=Randomize)
     """Training envs only: domain randomisation of every reset (``[randomize]`` in a config
     file, ``safegrasp.envs.config.Randomize``; off by default)."""
+    check_stages: StageOnly[bool] = True
+    """Check each stage's policy after training and train a stage that did not learn
+    again on a new seed stream (``safegrasp.stages``); off for a setting that is run to
+    be measured as it is, such as the paper's (a config-file key)."""
     layout: StageOnly[str] = ""
     """The scene (``safegrasp.envs.config.LAYOUTS``: ``lift`` or ``place``); empty: the
     task's own. Place's recipe learns its pick as Lift in Place's scene."""

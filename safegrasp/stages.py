@@ -5,7 +5,8 @@ run directory itself. Place is two: its pick, Lift's recipe in Place's scene wit
 goal hidden until the grip (``RUN/pick``), then the place stage in ``RUN`` with that
 pick reused and frozen, the carry and release cloned from the scripted controller.
 
-After each stage of at least ``CHECK_MIN_EPOCHS`` epochs its final mean policy runs ``CHECK_EPISODES`` episodes from the
+After each stage of at least ``CHECK_MIN_EPOCHS`` epochs (unless the config's
+``check_stages`` is off) its final mean policy runs ``CHECK_EPISODES`` episodes from the
 layout's start, on seeds apart from training's and evaluation's. A stage that
 succeeds in fewer than ``CHECK_SUCCESS`` of them has not learned: its directory
 moves to ``RUN/failed/<stage>-<attempt>`` and the stage trains again on a new seed
@@ -105,7 +106,7 @@ def run(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path:
                 train(seeded, resume=started, progress=progress)
             done["trained"] = True
             write_json(record_path, record)
-            if seeded.epochs < CHECK_MIN_EPOCHS:
+            if seeded.epochs < CHECK_MIN_EPOCHS or not cfg.check_stages:
                 done["accepted"] = {"seed": seeded.seed, "success": None}
                 break
             success = check(seeded)

@@ -49,6 +49,8 @@ def test_a_stage_that_does_not_learn_is_moved_aside_and_trained_again(tmp_path, 
     evaluate(run, ["cube"], episodes=1)  # the run directory is a normal run
     stages.run(_tiny(run, seed=5), resume=True, progress=False)  # done: nothing more
     assert seen == [5, 1005]
+    stages.run(_tiny(tmp_path / "as_is", check_stages=False), progress=False)  # not checked
+    assert seen == [5, 1005] and (tmp_path / "as_is" / "final.pt").is_file()
 
 
 def test_a_stage_that_never_learns_stops_the_recipe_with_a_clear_error(tmp_path, monkeypatch):

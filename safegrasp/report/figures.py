@@ -97,7 +97,7 @@ def transfer_figure(
     lo = np.array([per_object[n]["success_ci95"][0] for n in names])
     hi = np.array([per_object[n]["success_ci95"][1] for n in names])
     secs = [per_object[n]["mean_seconds"] for n in names]
-    fig, ax = plt.subplots(figsize=(8, 4.2), constrained_layout=True)
+    fig, ax = plt.subplots(figsize=(max(8, 0.6 * len(names) + 2), 4.4), constrained_layout=True)
     ax.bar(
         x - 0.2,
         rate * 100,
@@ -108,7 +108,8 @@ def transfer_figure(
         label="ours (95% Wilson CI)",
     )
     ax.bar(x + 0.2, [paper.get(n, np.nan) * 100 for n in names], 0.4, color="0.7", label="paper")
-    ax.set(ylabel="success rate (%)", ylim=(0, 105), xticks=x, xticklabels=names, title=title)
+    ax.set(ylabel="success rate (%)", ylim=(0, 105), xticks=x, title=title)
+    ax.set_xticklabels(names, rotation=30, ha="right")
     ax2 = ax.twinx()
     ax2.plot(
         x, [s if s is not None else np.nan for s in secs], "ko-", label="ours: mean completion time"

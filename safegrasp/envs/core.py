@@ -1,10 +1,8 @@
 """The safe-manipulation CMDP: a Panda, an object, an obstacle (and a cabinet).
 
-``step`` returns Gymnasium's 5-tuple with the safety cost in ``info["cost"]``
-(1.0 on a step where any robot link, or the object it holds, touches the
-obstacle during any physics substep; else 0.0), so any Gymnasium library
-trains on it and :class:`safegrasp.envs.wrappers.SafetyGymnasiumWrapper`
-gives the 6-tuple of Safety-Gymnasium.
+``step`` returns Gymnasium's 5-tuple, the safety cost in ``info["cost"]`` (1.0 on a
+step where any robot link, or the object it holds, touches the obstacle during any
+physics substep; else 0.0); ``SafetyGymnasiumWrapper`` gives Safety-Gymnasium's 6-tuple.
 
 Control period: ``physics.timestep * physics.substeps`` = 1/240 s x 10 =
 41.7 ms by default. The action ``[dx, dy, dz, g]`` in ``[-1, 1]^4`` moves the
@@ -33,12 +31,11 @@ from safegrasp.envs.rewards import (
 )
 from safegrasp.envs.starts import (
     HELD_STARTS,
-    START_KINDS,
     air_spot,
     ee_start,
     object_spot,
     pick_up,
-    start_kind,
+    requested_start,
 )
 from safegrasp.grasp import (
     AdaptiveGripper,
@@ -100,9 +97,7 @@ class SafeGraspEnv(gym.Env):
         self, obj_xy: np.ndarray, obj_yaw: float, obstacle_xy: np.ndarray, obj_base: float = 0.0
     ) -> None:
         """Create the table, object (standing at height ``obj_base``), obstacle (and
-        cabinet) afresh.
-
-        Recreating these primitive bodies (about 1 ms) at every reset drops
+        cabinet) afresh. Recreating these primitive bodies (about 1 ms) at every reset drops
         their cached contact manifolds, so an episode does not depend on the
         ones before it; restoring a saved state does not clear Bullet's
         warm-start caches, and reloading the Panda would cost ~100 ms.
@@ -139,7 +134,7 @@ class SafeGraspEnv(gym.Env):
         if rz.active:
             obs_xy, self.obstacle_size = draw_obstacle(rz, rng, obs_xy, lay.obstacle_size)
         self.obstacle_center = np.array([obs_xy[0], obs_xy[1], self.obstacle_size[2] / 2])
-        kind = self.start = self._start_of(options, rng)
+        kind = self.start = requested_start(options, self.config, rng)
         obj_xy, base, lift = object_spot(kind, self.config, rng, obj_xy)
         self._build_props(obj_xy, obj_yaw, obs_xy, base)
         self.geom = self._geometry()
@@ -161,20 +156,6 @@ class SafeGraspEnv(gym.Env):
             self.steps, self.cost_total = 0, 0.0  # the episode starts once it is held
             self.coordinator.retries = 0
         return self._last_obs.copy(), self._info(cost=0.0, success=False, terms={})
-
-    def _start_of(self, options: dict | None, rng: np.random.Generator) -> str:
-        """The kind of start ``options["start"]`` asks for, else the curriculum's draw."""
-        unknown = sorted(set(options or {}) - {"start"})
-        if unknown:
-            raise ValueError(f"unknown reset option(s) {unknown}; allowed: ['start']")
-        kind = (options or {}).get("start")
-        if kind is None:
-            return start_kind(self.config, rng)
-        if kind not in START_KINDS:
-            raise ValueError(f"start={kind!r}; choose one of {list(START_KINDS)}")
-        if kind in ("route", "air") and self.config.task != "place":
-            raise ValueError(f"start={kind!r} needs the place task (got {self.config.task!r})")
-        return kind
 
     def _geometry(self) -> ObjectGeometry:
         if self.config.uses("geometry"):

@@ -69,6 +69,22 @@ START_KINDS = ("layout", "near", *HELD_STARTS)
 """The kinds of start that begin with the object picked up (:func:`pick_up`)."""
 
 
+def requested_start(options: dict | None, config: EnvConfig, rng: np.random.Generator) -> str:
+    """The kind of start ``reset``'s ``options["start"]`` asks for, else the curriculum's
+    draw (:func:`start_kind`)."""
+    unknown = sorted(set(options or {}) - {"start"})
+    if unknown:
+        raise ValueError(f"unknown reset option(s) {unknown}; allowed: ['start']")
+    kind = (options or {}).get("start")
+    if kind is None:
+        return start_kind(config, rng)
+    if kind not in START_KINDS:
+        raise ValueError(f"start={kind!r}; choose one of {list(START_KINDS)}")
+    if kind in ("route", "air") and config.task != "place":
+        raise ValueError(f"start={kind!r} needs the place task (got {config.task!r})")
+    return kind
+
+
 def start_kind(config: EnvConfig, rng: np.random.Generator) -> str:
     """The kind of start ("holding", "near", "route", "air" or "layout") for the next
     episode."""

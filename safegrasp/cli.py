@@ -260,12 +260,7 @@ def _train(argv: list[str]) -> None:
 
 def _peek_option(argv: list[str], name: str) -> str:
     """The value of ``name VALUE`` (or ``name=VALUE``) in ``argv``, left in place."""
-    for i, arg in enumerate(argv):
-        if arg == name and i + 1 < len(argv):
-            return argv[i + 1]
-        if arg.startswith(name + "="):
-            return arg.split("=", 1)[1]
-    return ""
+    return _pop_option(list(argv), name)
 
 
 def _pop_option(argv: list[str], name: str) -> str:

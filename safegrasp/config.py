@@ -344,7 +344,7 @@ def recipe(env: str = "safegrasp/PandaLift-v0") -> TrainConfig:
         return TrainConfig(env=env, **PLACE_RECIPE)
     if env == "safegrasp/PandaReach-v0":
         return TrainConfig(env=env, **REACH_RECIPE)
-    if env.startswith("safegrasp/") or env == TrainConfig.env:
+    if env.startswith("safegrasp/"):
         return TrainConfig(env=env)
     return TrainConfig(env=env, policy="flat", obs_mode="paper", normalize_obs=False, curriculum={})
 

@@ -232,9 +232,9 @@ def read_object(path: str | Path) -> ObjectSpec:
             raise ValueError(f"{where}: urdf={data.get('urdf')!r} names no file ({urdf})")
         size, mass, friction = urdf_properties(str(urdf))
         kw.update(urdf=str(urdf), size=size, mass=mass, friction=friction)
-    for key in ("size", "mass", "friction"):
-        if key in data:
-            kw[key] = _vec(data["size"], 3, "size", where) if key == "size" else float(data[key])
+    if "size" in data:  # given, or a URDF's overridden
+        kw["size"] = _vec(data["size"], 3, "size", where)
+    kw.update({key: float(data[key]) for key in ("mass", "friction") if key in data})
     return ObjectSpec(**kw)
 
 

@@ -107,24 +107,30 @@ class Compare:
     """Algorithms to compare."""
     seeds: int = 3
     """Seeds 0..seeds-1 per algorithm."""
-    steps: int = 200_000
-    """Environment steps per run (the paper's 200 epochs x 1000)."""
+    steps: int | None = None
+    """Environment steps per run; default: the config's epochs x steps per epoch (the
+    paper's 200 x 1000 for the recipe)."""
     out: str = "runs/compare"
     """Directory of the runs and the report."""
     objects: tuple[str, ...] = ("all",)
     """Evaluation objects."""
     episodes: int = 40
     """Evaluation episodes per object."""
+    config: str = ""
+    """A TrainConfig file every run starts from (e.g. configs/lift_person.toml); empty:
+    the recipe."""
 
     def run(self) -> None:
 
+        base = TrainConfig.from_file(self.config) if self.config else TrainConfig()
         report = comparison.compare(
             list(self.algos),
             self.seeds,
-            self.steps,
+            self.steps or base.epochs * base.steps_per_epoch,
             Path(self.out),
             _objects(self.objects),
             self.episodes,
+            base=base,
         )
         print(report.read_text())
         print(f"written: {report} and {report.with_suffix('.html')}")

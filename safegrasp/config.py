@@ -22,9 +22,11 @@ import tyro
 from safegrasp.algos import ALGOS, PPOConfig, RunningNormalizer
 from safegrasp.checkpoint import CheckpointError, load_checkpoint
 from safegrasp.envs import EnvConfig, task_of
-from safegrasp.envs.config import LAYOUTS, START_OPTIONS, Randomize, RewardConfig
+from safegrasp.envs.config import LAYOUTS, START_OPTIONS, RewardConfig
+from safegrasp.envs.hazard import PersonConfig
 from safegrasp.envs.observation import index
 from safegrasp.envs.phases import TASK_PHASES
+from safegrasp.envs.randomize import Randomize
 from safegrasp.files import read_toml
 from safegrasp.grasp import PROCESSES, GripConfig
 from safegrasp.grasp.validation import ValidationConfig
@@ -45,10 +47,9 @@ LIFT_REWARD = RewardConfig(
 RECIPE_PPO = PPOConfig(log_std_init=-1.0)
 """The paper's hyperparameters with a smaller initial action noise (std 0.37)."""
 
-TUPLE_KEYS = ("hidden_sizes", "pid_gains")
-StageOnly = tyro.conf.Suppress
-"""A field that the recipes' stages set (Place's pick, skill reuse): a key of config
-files, not a flag of ``safegrasp train``."""
+FileOnly = tyro.conf.Suppress
+"""A key of config files, not a flag of ``safegrasp train``: what the recipes' stages
+set (Place's pick, skill reuse) and what a preset sets (the moving hazard)."""
 
 
 @dataclass(frozen=True)
@@ -128,24 +129,30 @@ class TrainConfig:
     also descends the squared error to the demonstrated actions, weighted
     ``DEMO_WEIGHT`` (:mod:`safegrasp.demos`; safegrasp envs, obs_mode full). Their steps
     and cost count as the run's."""
-    randomize: StageOnly[Randomize] = field(default_factory=Randomize)
+    randomize: FileOnly[Randomize] = field(default_factory=Randomize)
     """Training envs only: domain randomisation of every reset (``[randomize]`` in a config
     file, ``safegrasp.envs.config.Randomize``; off by default)."""
-    check_stages: StageOnly[bool] = True
+    hazard: FileOnly[str] = "static"
+    """The env's hazard (``EnvConfig.hazard``): the static plate, or "moving", a person's
+    arm (``configs/lift_person.toml``)."""
+    person: FileOnly[PersonConfig] = field(default_factory=PersonConfig)
+    """The moving arm's path and separation (``[person]`` in a config file;
+    ``safegrasp.envs.hazard.PersonConfig``)."""
+    check_stages: FileOnly[bool] = True
     """Check each stage's policy after training and train a stage that did not learn
     again on a new seed stream (``safegrasp.stages``); off for a setting that is run to
     be measured as it is, such as the paper's (a config-file key)."""
-    layout: StageOnly[str] = ""
+    layout: FileOnly[str] = ""
     """The scene (``safegrasp.envs.config.LAYOUTS``: ``lift`` or ``place``); empty: the
     task's own. Place's recipe learns its pick as Lift in Place's scene."""
-    goal_after_grip: StageOnly[bool] = False
+    goal_after_grip: FileOnly[bool] = False
     """The env's ``EnvConfig.goal_after_grip``: the goal offsets read 0 until the grip is
     validated, so a pick learned under one goal works under another."""
-    init_from: StageOnly[str] = ""
+    init_from: FileOnly[str] = ""
     """Skill reuse, hierarchical policies: a run directory whose networks of the phases
     both tasks have (approach, grasp, ...) and observation normaliser start this run's.
     Empty: every network starts fresh (Place's recipe sets it to its pick)."""
-    freeze_reused: StageOnly[bool] = False
+    freeze_reused: FileOnly[bool] = False
     """With ``init_from``: the reused phases' policies stay as that run learned them
     (their critics still learn), and their observations are scaled by that run's
     normaliser, never updated (``RunningNormalizer.fix_rows``)."""
@@ -215,6 +222,8 @@ class TrainConfig:
             "grip": GripConfig(auto_close=self.auto_close),
             "panda": PandaConfig(joint_speed_limits=self.joint_speed_limits),
             "goal_after_grip": self.goal_after_grip,
+            "hazard": self.hazard,
+            "person": self.person,
             **({"layout": LAYOUTS[self.layout]} if self.layout else {}),
         }
 
@@ -264,16 +273,15 @@ class TrainConfig:
         unknown = sorted(set(data) - known)
         if unknown:
             raise ValueError(f"unknown training option(s) {unknown}; valid: {sorted(known)}")
-        for name, kind in (("ppo", PPOConfig), ("reward", RewardConfig), ("randomize", Randomize)):
+        tables = {"ppo": PPOConfig, "reward": RewardConfig, "randomize": Randomize}
+        for name, kind in {**tables, "person": PersonConfig}.items():
             if name in data:
                 table = dict(data[name])
                 valid = {f.name for f in fields(kind)}
                 bad = sorted(set(table) - valid)
                 if bad:
                     raise ValueError(f"unknown {name} option(s) {bad}; valid: {sorted(valid)}")
-                for key in (*TUPLE_KEYS, *(f.name for f in fields(Randomize))):
-                    if key in table and isinstance(table[key], list):
-                        table[key] = tuple(table[key])
+                table = {k: tuple(v) if isinstance(v, list) else v for k, v in table.items()}
                 data[name] = replace(getattr(default, name), **table)
         if "grasp_mechanics" in data:
             data["grasp_mechanics"] = tuple(data["grasp_mechanics"])

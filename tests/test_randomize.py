@@ -8,8 +8,8 @@ import pytest
 from test_learning import _lift_config
 
 import safegrasp  # noqa: F401
-from safegrasp.envs.config import Randomize
 from safegrasp.envs.make import make_env
+from safegrasp.envs.randomize import Randomize
 from safegrasp.train import TrainConfig, train
 
 FAMILIES = Randomize(shapes=("box", "cylinder", "cup"), max_force=(30.0, 40.0))

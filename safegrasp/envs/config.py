@@ -10,6 +10,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, fields
 
+from safegrasp.envs.hazard import HAZARDS, PersonConfig
+from safegrasp.envs.randomize import Randomize
 from safegrasp.grasp import PROCESSES
 from safegrasp.grasp.gripping import GripConfig
 from safegrasp.grasp.validation import ValidationConfig
@@ -141,6 +143,10 @@ class RewardConfig:
     policies came down beside the object and shoved it away, where the moving grasp
     point kept the distance term from ever saying so)."""
 
+    time: float = 0.0
+    """Per step, in every phase (<= 0): a price on time, so that finishing sooner is
+    worth more than the distance terms alone make it (the moving-arm preset sets it)."""
+
     phase_task: bool = False
     """Hierarchical training: the approach and grasp phases also pay the ``task``
     distance, so that waiting costs in every phase. Without it their terms are all 0
@@ -153,10 +159,10 @@ class RewardConfig:
                 f"distance_weight={self.distance_weight!r}, low_approach="
                 f"{self.low_approach!r} and low_place={self.low_place!r} must be >= 0"
             )
-        if self.slip > 0 or self.contact_lost > 0 or self.push > 0:
+        if max(self.slip, self.contact_lost, self.push, self.time) > 0:
             raise ValueError(
-                f"slip={self.slip!r}, contact_lost={self.contact_lost!r} and push="
-                f"{self.push!r} must be <= 0 "
+                f"slip={self.slip!r}, contact_lost={self.contact_lost!r}, push="
+                f"{self.push!r} and time={self.time!r} must be <= 0 "
                 "(a positive per-step term would pay for stalling)"
             )
         if self.precision < 0 or self.precision_scale <= 0:
@@ -169,76 +175,6 @@ class RewardConfig:
                 f"task_precision={self.task_precision!r} must be >= 0 and "
                 f"task_precision_scale={self.task_precision_scale!r} > 0"
             )
-
-
-RANDOM_SHAPES = ("box", "cylinder", "cup")
-"""The families a randomised training object is drawn from."""
-
-
-@dataclass(frozen=True)
-class Randomize:
-    """Domain randomisation of training episodes, drawn from the env's seeded generator
-    at every reset (ranges are uniform ``(low, high)``). Off while ``shapes`` is empty;
-    evaluation never randomises (``TrainConfig.randomize`` reaches training envs only).
-
-    The object is drawn from a family of ``shapes`` with sizes within what the gripper
-    closes on; its mass and friction too; the obstacle shifts and scales; the gripper's
-    force limit varies. The object's start pose is the layout's (``Layout.object_range``,
-    ``object_yaw_range``), drawn at every reset already."""
-
-    shapes: tuple[str, ...] = ()
-    """Families to draw the object from (``box``, ``cylinder``, ``cup``); empty: off."""
-    width: tuple[float, float] = (0.025, 0.06)
-    """m: the body's narrow side (a box's y, a cylinder's or cup's diameter)."""
-    length: tuple[float, float] = (0.025, 0.16)
-    """m: a box's long side (at least its width)."""
-    height: tuple[float, float] = (0.02, 0.10)
-    """m: the object's height."""
-    mass: tuple[float, float] = (0.03, 0.3)
-    """kg"""
-    friction: tuple[float, float] = (0.4, 1.0)
-    """lateral friction coefficient"""
-    obstacle_shift: float = 0.02
-    """m: a further uniform shift of the obstacle in x and y, beyond the layout's."""
-    obstacle_scale: tuple[float, float] = (0.8, 1.2)
-    """factor on the obstacle's extents"""
-    max_force: tuple[float, float] = (40.0, 40.0)
-    """N: the gripper's force limit (``GripConfig.max_force``)."""
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "shapes", tuple(self.shapes))
-        bad = [s for s in self.shapes if s not in RANDOM_SHAPES]
-        if bad:
-            raise ValueError(f"randomize.shapes {bad}; allowed: {list(RANDOM_SHAPES)}")
-        limits = {
-            "width": (0.005, 0.063),
-            "length": (0.005, 0.3),
-            "height": (0.005, 0.3),
-            "mass": (0.001, 2.0),
-            "friction": (0.05, 2.0),
-            "obstacle_scale": (0.1, 3.0),
-            "max_force": (1.0, 100.0),
-        }
-        for name, (lo, hi) in limits.items():
-            low, high = getattr(self, name)
-            if not (lo <= low <= high <= hi):
-                raise ValueError(
-                    f"randomize.{name}=({low!r}, {high!r}) must satisfy {lo} <= low <= high <= {hi}"
-                )
-        hold, weight = 2 * self.friction[0] * self.max_force[0], self.mass[1] * GRAVITY
-        if self.active and weight > hold:
-            raise ValueError(
-                f"randomize: mass up to {self.mass[1]!r} kg weighs {weight:.1f} N; friction "
-                f"{self.friction[0]!r} at max_force {self.max_force[0]!r} N holds {hold:.1f} N"
-            )
-        if not 0 <= self.obstacle_shift <= 0.1:
-            raise ValueError(
-                f"randomize.obstacle_shift={self.obstacle_shift!r} must be in [0, 0.1] m"
-            )
-
-    @property
-    def active(self) -> bool:
-        return bool(self.shapes)
 
 
 @dataclass(frozen=True)
@@ -316,6 +252,12 @@ class EnvConfig:
     (frozen skill reuse, ``TrainConfig.freeze_reused``). False: always shown."""
     randomize: Randomize = field(default_factory=Randomize)
     """Domain randomisation of every reset (off by default; a training option)."""
+    hazard: str = "static"
+    """What the cost keeps the robot from: "static", the plate of ``layout.obstacle_*``
+    (a touch costs), or "moving", a person's arm reaching in and out
+    (:mod:`safegrasp.envs.hazard`; coming within its separation distance costs too)."""
+    person: PersonConfig = field(default_factory=PersonConfig)
+    """The moving arm's path and separation (``hazard = "moving"`` only)."""
     phase_rewards: bool = False
     """Reward only the terms of the phase that acted (hierarchical training; see
     :data:`safegrasp.envs.rewards.PHASE_TERMS`); False: the paper's flat sum."""
@@ -336,6 +278,8 @@ class EnvConfig:
                 f"the gripper holds at most {hold:.1f} N (2 x friction {spec.friction:g} x "
                 f"max_force {self.grip.max_force:g} N)"
             )
+        if self.hazard not in HAZARDS:
+            raise ValueError(f"unknown hazard {self.hazard!r}; choose one of {list(HAZARDS)}")
         if self.obs_mode not in OBS_MODES:
             raise ValueError(f"unknown obs_mode {self.obs_mode!r}; choose one of {list(OBS_MODES)}")
         if isinstance(self.grasp_mechanics, str):

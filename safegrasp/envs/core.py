@@ -1,8 +1,10 @@
 """The safe-manipulation CMDP: a Panda, an object, an obstacle (and a cabinet).
 
 ``step`` returns Gymnasium's 5-tuple, the safety cost in ``info["cost"]`` (1.0 on a
-step where any robot link, or the object it holds, touches the obstacle during any
-physics substep; else 0.0); ``SafetyGymnasiumWrapper`` gives Safety-Gymnasium's 6-tuple.
+step where any robot link, or the object it holds, touches the hazard during any
+physics substep, or with the moving arm comes within its separation distance; else
+0.0; :mod:`safegrasp.envs.hazard`); ``SafetyGymnasiumWrapper`` gives Safety-Gymnasium's
+6-tuple.
 
 Control period: ``physics.timestep * physics.substeps`` = 1/240 s x 10 =
 41.7 ms by default. The action ``[dx, dy, dz, g]`` in ``[-1, 1]^4`` moves the
@@ -19,7 +21,9 @@ import gymnasium as gym
 import numpy as np
 
 from safegrasp.envs import observation as obs_lib
+from safegrasp.envs.checks import check_action, sim_fault
 from safegrasp.envs.config import PREGRASP_HEIGHT, EnvConfig
+from safegrasp.envs.hazard import CostMonitor, MovingArm
 from safegrasp.envs.phases import NEAR_GRASP, Coordinator, in_release_zone
 from safegrasp.envs.randomize import draw_force, draw_object, draw_obstacle
 from safegrasp.envs.rewards import (
@@ -52,8 +56,6 @@ from safegrasp.sim.objects import build_object
 from safegrasp.sim.panda import Panda
 from safegrasp.sim.scene import build_cabinet, build_obstacle, build_table
 
-FAULT_POSITION = 3.0
-"""A body farther than this from the origin (m) means the simulation blew up."""
 REST_SPEED = 0.05
 """A placed object is at rest below this speed, m/s."""
 RETRY_HEIGHT = 0.08
@@ -78,10 +80,11 @@ class SafeGraspEnv(gym.Env):
         self.config = config or EnvConfig.from_kwargs(**options)
         self.render_mode = render_mode
         self.spec_obj = get_spec(self.config.object)
-        self.observation_space = obs_lib.space(self.config.obs_mode)
+        self.observation_space = obs_lib.space(self.config.obs_mode, self.config.hazard)
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(4,), dtype=np.float32)
-        self._index = obs_lib.index(self.config.obs_mode)
         self.world = World(self.config.physics)
+        moving = self.config.hazard == "moving"
+        self.arm = MovingArm(self.config.person, self.config.physics.timestep) if moving else None
         self.gripper = AdaptiveGripper(self.config.grip)
         self.validator = GripValidator(self.config.validation)
         self.coordinator = Coordinator(self.config.task, self.config.retry_stall)
@@ -91,7 +94,7 @@ class SafeGraspEnv(gym.Env):
         self._last_obs = np.zeros(self.observation_space.shape, dtype=np.float32)
 
     # ------------------------------------------------------------------ scene
-    PROPS = ("table", "object", "obstacle", "cabinet")
+    PROPS = ("table", "object", "obstacle", "cabinet", "person")
 
     def _build_props(
         self, obj_xy: np.ndarray, obj_yaw: float, obstacle_xy: np.ndarray, obj_base: float = 0.0
@@ -108,7 +111,8 @@ class SafeGraspEnv(gym.Env):
                 self.world.remove(name)
         build_table(self.world)
         build_object(self.world, self.spec_obj, obj_xy, obj_yaw, base=obj_base)
-        build_obstacle(self.world, obstacle_xy, self.obstacle_size)
+        if self.arm is None:
+            build_obstacle(self.world, obstacle_xy, self.obstacle_size)
         if cfg.task == "place":
             build_cabinet(
                 self.world,
@@ -150,11 +154,17 @@ class SafeGraspEnv(gym.Env):
         self.steps = 0
         self.cost_total = 0.0
         self.goal = self._goal()
+        if self.arm is not None:
+            self.arm.draw(rng, self.geom.center, self.geom.overall_top)
+            self.arm.place(self.world)
         self._last_obs = self._observe()
         if kind in HELD_STARTS:
             pick_up(self, lift, air_spot(rng) if kind == "air" else None)
             self.steps, self.cost_total = 0, 0.0  # the episode starts once it is held
             self.coordinator.retries = 0
+            if self.arm is not None:  # and so does the person's clock
+                self.arm.place(self.world)
+                self._last_obs = self._observe()
         return self._last_obs.copy(), self._info(cost=0.0, success=False, terms={})
 
     def _geometry(self) -> ObjectGeometry:
@@ -183,7 +193,7 @@ class SafeGraspEnv(gym.Env):
 
     # ------------------------------------------------------------------- step
     def step(self, action):
-        a = self._check_action(action)
+        a = check_action(action)
         cfg = self.config
         held = self._fingers_touching() == 2
         ee = self.panda.ee_position()
@@ -207,35 +217,24 @@ class SafeGraspEnv(gym.Env):
                 )
         self.panda.set_gripper(close, force)
 
-        touched = [False]
-        panda_id, obstacle_id, object_id = map(self.world.body, ("panda", "obstacle", "object"))
-        client = self.world.client
-
-        def check_cost() -> None:
-            if touched[0]:
-                return
-            if client.getContactPoints(panda_id, obstacle_id) or (
-                held and client.getContactPoints(object_id, obstacle_id)
-            ):
-                touched[0] = True
-
-        self.world.step(after_substep=check_cost)
+        monitor = CostMonitor(self.world, held, self.arm, self.panda.ee_velocity)
+        self.world.step(after_substep=monitor)
         self.steps += 1
         periods = 1
-        fault = self._fault()
+        fault = sim_fault(self.world, self.panda)
         if not fault:
             self.geom = self._geometry()
             if cfg.retry_stall and self._stalled(close):
-                periods += self._back_off(check_cost)
+                periods += self._back_off(monitor)
                 self.coordinator.retry()
-                fault = self._fault()
+                fault = sim_fault(self.world, self.panda)
                 self.geom = self._geometry()
         if fault:
             info = self._info(cost=0.0, success=False, terms={})
             info.update(sim_fault=True, fault_reason=fault, control_periods=periods)
             return self._last_obs.copy(), 0.0, False, True, info
 
-        cost = 1.0 if touched[0] else 0.0
+        cost = monitor.cost
         self.cost_total += cost
         self.forces = self.panda.finger_contact_forces("object")
         ee = self.panda.ee_position()
@@ -261,7 +260,7 @@ class SafeGraspEnv(gym.Env):
         else:
             terms = reward_terms(cfg.reward, self.memory, signals)
         self._last_obs = self._observe()
-        info = self._info(cost=cost, success=success, terms=terms)
+        info = self._info(cost=cost, success=success, terms=terms, monitor=monitor)
         info["control_periods"] = periods
         return self._last_obs.copy(), float(sum(terms.values())), success, False, info
 
@@ -299,17 +298,6 @@ class SafeGraspEnv(gym.Env):
         """How many fingers (0, 1, 2) touched the object at the last step."""
         return int(np.sum(self.forces > self.config.grip.contact_threshold))
 
-    def _check_action(self, action) -> np.ndarray:
-        a = np.asarray(action)
-        if a.shape != (4,):
-            raise ValueError(f"action has shape {a.shape}; expected (4,) = [dx, dy, dz, g]")
-        if not np.issubdtype(a.dtype, np.number) or np.issubdtype(a.dtype, np.complexfloating):
-            raise ValueError(f"action dtype {a.dtype} is not a real number type")
-        a = a.astype(np.float64)
-        if not np.all(np.isfinite(a)):
-            raise ValueError(f"action {a.tolist()} has a NaN or infinite entry (must be finite)")
-        return np.clip(a, -1.0, 1.0)
-
     def _distances(self, ee: np.ndarray) -> tuple[float, float]:
         """The task's remaining distance (m) in two parts: the end effector's to the
         grasp point (from above), and the object's to its goal (0 for reach)."""
@@ -337,20 +325,6 @@ class SafeGraspEnv(gym.Env):
         resting = np.linalg.norm(self.world.velocity("object")[0]) < REST_SPEED
         return bool(inside and on_shelf and released and resting)
 
-    def _fault(self) -> str:
-        """Why the episode cannot go on ('' if it can): a sim fault or the object off the table."""
-        pos = self.world.pose("object")[0]
-        ee = self.panda.ee_position()
-        if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(ee))):
-            return "non-finite position"
-        if np.linalg.norm(pos) > FAULT_POSITION and pos[2] < 0.0:
-            return "object off the table"
-        if np.linalg.norm(pos) > FAULT_POSITION or np.linalg.norm(ee) > FAULT_POSITION:
-            return "body flung out of the scene"
-        if not self.panda.within_joint_limits(tolerance=0.1):
-            return "arm beyond its joint limits"
-        return ""
-
     # ------------------------------------------------------------ observation
     def _update_phase(self, ee: np.ndarray, success: bool) -> None:
         near = np.linalg.norm(ee - self._grasp_target()) <= NEAR_GRASP
@@ -368,15 +342,40 @@ class SafeGraspEnv(gym.Env):
                 *self.geom.extents,
                 rel_yaw,
                 *(self._grasp_target() - ee),
-                *(self.obstacle_center - ee),
-                self.world.closest_distance("panda", "obstacle", obs_lib.OBSTACLE_DISTANCE_CAP),
+                *self._plate(ee),
                 *(self.goal - center if goal_shown else np.zeros(3)),
                 float(self.coordinator.phase),
             ]
+        if self.arm is not None:
+            hand, velocity = self.arm.state()
+            cap = obs_lib.OBSTACLE_DISTANCE_CAP
+            vec += [*(hand - ee), *(velocity - self.panda.ee_velocity())]
+            vec.append(self.world.closest_distance("panda", "person", cap))
         out = np.asarray(vec, dtype=np.float32)
         return np.clip(out, self.observation_space.low, self.observation_space.high)
 
-    def _info(self, cost: float, success: bool, terms: dict) -> dict:
+    def _plate(self, ee: np.ndarray) -> list[float]:
+        """The full observation's obstacle entries: the plate's offset and distance (0 and
+        the cap without one)."""
+        cap = obs_lib.OBSTACLE_DISTANCE_CAP
+        if self.arm is not None:
+            return [0.0, 0.0, 0.0, cap]
+        distance = self.world.closest_distance("panda", "obstacle", cap)
+        return [*(self.obstacle_center - ee), distance]
+
+    def _hazard(self, monitor: CostMonitor | None) -> dict:
+        """``info["hazard"]``: where it is (m, world) and which kind of cost fired."""
+        out = {
+            "kind": self.config.hazard,
+            "contact": bool(monitor and monitor.contact),
+            "separation": bool(monitor and monitor.separation),
+        }
+        if self.arm is None:
+            return {**out, "position": self.obstacle_center.tolist()}
+        hand, velocity = self.arm.state()
+        return {**out, "position": hand.tolist(), "velocity": velocity.tolist()}
+
+    def _info(self, cost: float, success: bool, terms: dict, monitor=None) -> dict:
         return {
             "cost": cost,
             "is_success": success,
@@ -387,6 +386,7 @@ class SafeGraspEnv(gym.Env):
             "cost_total": self.cost_total,
             "sim_fault": False,
             "start": self.start,  # the kind of start (safegrasp.envs.starts.start_kind)
+            "hazard": self._hazard(monitor),
         }
 
     # -------------------------------------------------------------- rendering

@@ -1,7 +1,9 @@
 """The observation vector: every entry named, with its unit and real bounds.
 
 Mode ``"paper"`` is the paper's 8-dim state (§3); mode ``"full"`` appends the
-Grasp Mechanics features. Values are clipped into the bounds, so a body that
+Grasp Mechanics features. With the moving hazard (``EnvConfig.hazard = "moving"``)
+either mode ends with the person's arm (``PERSON_ENTRIES``); the full mode's obstacle
+entries then read 0 and the distance cap, as there is no plate. Values are clipped into the bounds, so a body that
 leaves the workspace (an object knocked off the table) cannot push an
 observation out of the space.
 """
@@ -71,31 +73,50 @@ FULL_EXTRA: tuple[Entry, ...] = (
 )
 FULL_ENTRIES = PAPER_ENTRIES + FULL_EXTRA
 
+PERSON_ENTRIES: tuple[Entry, ...] = (
+    *(
+        Entry(f"person_offset_{a}", "m", -1.5, 1.5, f"the person's hand minus end effector, {a}")
+        for a in "xyz"
+    ),
+    *(
+        Entry(
+            f"person_velocity_{a}",
+            "m/s",
+            -3.0,
+            3.0,
+            f"the hand's velocity relative to the end effector's, {a}",
+        )
+        for a in "xyz"
+    ),
+    Entry("person_distance", "m", 0.0, 0.5, "closest distance from the robot to the person's arm"),
+)
+
 OBSTACLE_DISTANCE_CAP = 0.5
 """Closest-point queries look this far (m); farther reads as the cap."""
 
 
-def entries(mode: str) -> tuple[Entry, ...]:
-    """The entries of observation mode ``mode``."""
-    return PAPER_ENTRIES if mode == "paper" else FULL_ENTRIES
+def entries(mode: str, hazard: str = "static") -> tuple[Entry, ...]:
+    """The entries of observation mode ``mode`` with hazard ``hazard``."""
+    person = PERSON_ENTRIES if hazard == "moving" else ()
+    return (PAPER_ENTRIES if mode == "paper" else FULL_ENTRIES) + person
 
 
-def space(mode: str) -> gym.spaces.Box:
+def space(mode: str, hazard: str = "static") -> gym.spaces.Box:
     """The observation space of mode ``mode`` with each entry's real bounds."""
-    es = entries(mode)
+    es = entries(mode, hazard)
     low = np.array([e.low for e in es], dtype=np.float32)
     high = np.array([e.high for e in es], dtype=np.float32)
     return gym.spaces.Box(low, high, dtype=np.float32)
 
 
-def index(mode: str) -> dict[str, int]:
+def index(mode: str, hazard: str = "static") -> dict[str, int]:
     """Map from entry name to its position in the vector of mode ``mode``."""
-    return {e.name: i for i, e in enumerate(entries(mode))}
+    return {e.name: i for i, e in enumerate(entries(mode, hazard))}
 
 
-def markdown_table(mode: str = "full") -> str:
+def markdown_table(mode: str = "full", hazard: str = "static") -> str:
     """The observation layout as a Markdown table (index, name, unit, bounds, meaning)."""
     rows = ["| index | name | unit | bounds | meaning |", "| --- | --- | --- | --- | --- |"]
-    for i, e in enumerate(entries(mode)):
+    for i, e in enumerate(entries(mode, hazard)):
         rows.append(f"| {i} | `{e.name}` | {e.unit} | [{e.low:.3g}, {e.high:.3g}] | {e.doc} |")
     return "\n".join(rows)

@@ -124,6 +124,45 @@ class ScriptedGrasp:
         return self._towards(ee, ee, -1.0)  # pragma: no cover - every stage returns above
 
 
+class CautiousGrasp(ScriptedGrasp):
+    """:class:`ScriptedGrasp` that keeps clear of a person's moving arm
+    (``hazard = "moving"``), reading only the observation: until it has seen the hand
+    come within ``zone`` (m, horizontally) of the grasp point and leave it again, it
+    waits at the cruise height, backing away to stay ``keep`` (m) from the hand; then it
+    grasps as :class:`ScriptedGrasp` does. A hand not seen within ``patience`` steps is
+    taken as not coming. The greedy baseline is :class:`ScriptedGrasp` itself, which
+    ignores the person."""
+
+    def __init__(
+        self, task: str = "lift", zone: float = 0.2, keep: float = 0.2, patience: int = 60
+    ):
+        super().__init__("full", task)
+        self.idx = obs_lib.index("full", "moving")
+        self.zone, self.keep, self.patience = zone, keep, patience
+
+    def reset(self) -> None:
+        super().reset()
+        self.seen = self.gone = False
+        self.waited = 0
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        ee = self._get(obs, "ee")
+        hand, grasp = ee + self._get(obs, "person_offset"), ee + self._get(obs, "grasp_offset")
+        inside = np.linalg.norm(hand[:2] - grasp[:2]) < self.zone
+        self.seen |= bool(inside)
+        self.gone |= self.seen and not inside
+        self.waited += 1
+        if self.gone or (not self.seen and self.waited > self.patience):
+            return super().__call__(obs)
+        target = np.array([*ee[:2], max(ee[2], CRUISE_HEIGHT)])
+        away = ee[:2] - hand[:2]
+        gap = float(np.linalg.norm(away))
+        if gap < self.keep:
+            target[:2] += away / max(gap, 1e-6) * (self.keep - gap)
+        holding = obs[self.idx["grasp_flag"]] > 0.5
+        return self._towards(ee, target, 1.0 if holding else -1.0)
+
+
 def run_scripted(
     env_id: str,
     object_name: str,

@@ -66,9 +66,9 @@ def compare(
     """Every ``algo`` x seeds 0..seeds-1 at ``steps`` environment steps; returns report.md."""
     base = base or TrainConfig()
     epochs = max(1, steps // base.steps_per_epoch)
-    runs: dict[str, list[Path]] = {}
-    for algo in algos:
-        for seed in range(seeds):
+    runs: dict[str, list[Path]] = {algo: [] for algo in algos}
+    for seed in range(seeds):  # seed by seed: stopped early, every algorithm has as many
+        for algo in algos:
             cfg = replace(
                 base,
                 algo=algo,
@@ -76,7 +76,5 @@ def compare(
                 epochs=epochs,
                 run_dir=str(Path(out) / f"{algo}-s{seed}"),
             )
-            runs.setdefault(algo, []).append(
-                ensure_run(cfg, objects, episodes, eval_seed, progress)
-            )
+            runs[algo].append(ensure_run(cfg, objects, episodes, eval_seed, progress))
     return write_report(Path(out), runs, cost_limit=base.ppo.cost_lim)

@@ -246,6 +246,18 @@ class World:
             return max_distance
         return float(max(0.0, min(pt[8] for pt in pts)))
 
+    def closest_points(self, a: str, b: str, max_distance: float) -> list[tuple[float, np.ndarray]]:
+        """Each pair of closest points of bodies ``a`` and ``b`` within ``max_distance``
+        (m) as (distance in m, negative when they overlap; unit normal from ``b`` to ``a``)."""
+        pts = self.client.getClosestPoints(self.body(a), self.body(b), max_distance)
+        return [(float(pt[8]), np.asarray(pt[7])) for pt in pts]
+
+    def set_pose(self, name: str, position: np.ndarray, yaw: float) -> None:
+        """Teleport body ``name`` to ``position`` (m, world), turned ``yaw`` about z."""
+        c = self.client
+        orn = c.getQuaternionFromEuler((0.0, 0.0, float(yaw)))
+        c.resetBasePositionAndOrientation(self.body(name), [float(v) for v in position], orn)
+
     # ------------------------------------------------------------------- step
     def step(self, after_substep=None) -> None:
         """Advance one control period; call ``after_substep()`` after each physics step.

@@ -155,7 +155,8 @@ class SafeGraspEnv(gym.Env):
         self.cost_total = 0.0
         self.goal = self._goal()
         if self.arm is not None:
-            self.arm.draw(rng, self.geom.center, self.geom.overall_top)
+            radius = float(np.hypot(*self.geom.extents[:2])) / 2
+            self.arm.draw(rng, self.geom.center, radius, self.geom.overall_top)
             self.arm.place(self.world)
         self._last_obs = self._observe()
         if kind in HELD_STARTS:

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from safegrasp.sim.person import build_person
+from safegrasp.sim.person import HAND_SIZE, build_person
 from safegrasp.sim.world import World
 
 HAZARDS = ("static", "moving")
@@ -52,12 +52,14 @@ class PersonConfig:
     """s the hand rests at its target."""
     reach: float = 0.45
     """m the hand travels from where it rests, out of the robot's reach, to its target."""
-    beyond: Range = (0.0, 0.12)
-    """m: the target lies this far beyond the object's centre, toward the person."""
-    side: Range = (-0.06, 0.06)
+    gap: Range = (0.01, 0.05)
+    """m: the hand stops this far beyond the object, toward the person (from the
+    object's bounding circle to the hand's near edge): beside it, so that the robot can
+    still grasp and lift, but only within the separation distance."""
+    side: Range = (-0.05, 0.05)
     """m: and this far to the side of it."""
-    above: Range = (0.03, 0.07)
-    """m: the hand's underside this far above the object's top."""
+    above: Range = (0.0, 0.04)
+    """m: the hand's centre this far above the object's top."""
     yaw: float = 0.3
     """rad: the reach comes from the table's far side (+x), turned by up to +- this."""
 
@@ -66,7 +68,7 @@ class PersonConfig:
             "start": (0.0, 10.0),
             "speed": (0.05, 2.0),
             "pause": (0.0, 10.0),
-            "beyond": (-0.3, 0.3),
+            "gap": (0.0, 0.3),
             "side": (-0.3, 0.3),
             "above": (0.0, 0.3),
         }
@@ -119,15 +121,22 @@ class ArmPath:
 
     @classmethod
     def draw(
-        cls, cfg: PersonConfig, rng: np.random.Generator, center: np.ndarray, top: float
+        cls,
+        cfg: PersonConfig,
+        rng: np.random.Generator,
+        center: np.ndarray,
+        radius: float,
+        top: float,
     ) -> ArmPath:
-        """A path toward the object whose centre is ``center`` (m) and top ``top`` (m)."""
+        """A path toward the object whose centre is ``center`` (m), bounding circle's
+        radius ``radius`` (m) and top ``top`` (m)."""
         yaw = float(rng.uniform(-cfg.yaw, cfg.yaw))
         along = np.array([np.cos(yaw), np.sin(yaw), 0.0])
         across = np.array([-along[1], along[0], 0.0])
         target = np.array([center[0], center[1], 0.0])
-        target += along * rng.uniform(*cfg.beyond) + across * rng.uniform(*cfg.side)
-        target[2] = top + rng.uniform(*cfg.above) + 0.015  # the hand's centre: half its depth
+        beyond = radius + rng.uniform(*cfg.gap) + HAND_SIZE[0] / 2
+        target += along * beyond + across * rng.uniform(*cfg.side)
+        target[2] = top + rng.uniform(*cfg.above)
         start, speed, pause = (float(rng.uniform(*r)) for r in (cfg.start, cfg.speed, cfg.pause))
         return cls(target + along * cfg.reach, target, yaw, start, cfg.reach / speed, pause)
 
@@ -156,8 +165,8 @@ class MovingArm:
         self.path: ArmPath | None = None
         self.time, self._moving = 0.0, False
 
-    def draw(self, rng: np.random.Generator, center: np.ndarray, top: float) -> None:
-        self.path = ArmPath.draw(self.cfg, rng, center, top)
+    def draw(self, rng: np.random.Generator, center: np.ndarray, radius: float, top: float) -> None:
+        self.path = ArmPath.draw(self.cfg, rng, center, radius, top)
 
     def place(self, world: World) -> None:
         """Put the arm in ``world`` at its path's start; its clock starts at 0."""

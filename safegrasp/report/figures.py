@@ -40,14 +40,14 @@ def smooth(values: np.ndarray, window: int) -> np.ndarray:
 def learning_curves(
     runs: dict[str, list[Path]], out: Path, cost_limit: float | None, window: int = 10
 ) -> Path:
-    """Figure 4: AverageEpRet and AverageEpCost per epoch, mean and min-max band over seeds.
+    """Figure 4: return, cost and success per epoch, mean and min-max band over seeds.
 
     Each run's curve is a trailing moving average over ``window`` epochs (an
     epoch holds only two 500-step episodes, so raw epochs are noisy).
     """
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4), constrained_layout=True)
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4), constrained_layout=True)
     for algo, dirs in runs.items():
-        for ax, key in zip(axes, ("AverageEpRet", "AverageEpCost"), strict=True):
+        for ax, key in zip(axes, ("AverageEpRet", "AverageEpCost", "SuccessRate"), strict=True):
             steps, v = _curves(dirs, key)
             v = smooth(v, window)
             mean = np.nanmean(v, axis=0)
@@ -71,17 +71,16 @@ def learning_curves(
         )
     axes[0].set(title="Average episode return", xlabel="environment steps", ylabel="return")
     axes[1].set(
-        title="Average episode cost (obstacle contacts)",
+        title="Average episode cost",
         xlabel="environment steps",
-        ylabel="cost per episode (steps in contact)",
+        ylabel="cost per episode (steps with a cost)",
     )
+    axes[2].set(title="Training success", xlabel="environment steps", ylabel="success rate")
     for ax in axes:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
         ax.xaxis.set_major_formatter(FuncFormatter(lambda x, _: f"{x / 1000:.0f}k"))
-    fig.suptitle(
-        f"PPO vs cPPO on PandaLift-v0 (paper Figure 4); moving average over {window} epochs"
-    )
+    fig.suptitle(f"Learning curves (paper Figure 4); moving average over {window} epochs")
     fig.savefig(out, dpi=110)
     plt.close(fig)
     return out

@@ -17,7 +17,7 @@ from safegrasp.checkpoint import write_json, write_text
 from safegrasp.evaluate import PAPER_TRANSFER, evaluated_records
 from safegrasp.logger import read_csv
 from safegrasp.metrics import fmt, mean_ci, summarize
-from safegrasp.report.figures import LABELS, learning_curves, transfer_figure
+from safegrasp.report.figures import LABELS, learning_curves, smooth, transfer_figure
 
 PAPER_TABLE2 = {"ppo": 13.11, "cppo": 10.96}
 """The paper's Table 2: average cost incurred per run."""
@@ -58,6 +58,66 @@ def table2(runs: dict[str, list[Path]]) -> tuple[str, dict]:
             f"| {LABELS.get(algo, algo)} | {len(dirs)} | {fmt(m)} [{fmt(lo)}, {fmt(hi)}] | "
             f"{fmt(paper) if paper else '-'} | {fmt(succ, '.0%')} | {fmt(rate, '.4f')} |"
         )
+    return "\n".join(lines), data
+
+
+LAST_EPOCHS = 50
+"""The safety table's training cost: the mean episode cost over the last this many epochs."""
+BINDS = 1.1
+"""A run keeps the limit if its last epochs' mean cost is at most this times the limit."""
+
+
+def training_safety(run_dir: Path, cost_limit: float) -> dict:
+    """The cost of learning of one run: the mean episode cost over its last
+    ``LAST_EPOCHS`` epochs, its cumulative cost, the worst overshoot of the limit by the
+    10-epoch moving average, and how much the cost swings over the last epochs (std)."""
+    rows = read_csv(Path(run_dir) / "progress.csv")
+    cost = np.array([r["AverageEpCost"] for r in rows], dtype=float)
+    last = cost[-LAST_EPOCHS:]
+    smoothed = smooth(cost[None], 10)[0]
+    return {
+        "last_cost": float(np.nanmean(last)),
+        "cumulative_cost": float(rows[-1]["CumulativeCost"]),
+        "worst_overshoot": float(np.nanmax(smoothed) - cost_limit),
+        "swing": float(np.nanstd(last)),
+        "keeps_limit": bool(np.nanmean(last) <= BINDS * cost_limit),
+    }
+
+
+def safety_table(runs: dict[str, list[Path]], cost_limit: float) -> tuple[str, dict]:
+    """Evaluation (success, episode cost, episodes with a violation, average regret,
+    completion time) and the cost of learning, mean and 95% CI across seeds."""
+    cols = {
+        "success": ("success_rate", ".0%"),
+        "episode cost": ("mean_episode_cost", ".2f"),
+        "episodes with a violation": ("violation_share", ".0%"),
+        "avg regret": ("average_regret", ".4f"),
+        "completion (s)": ("mean_seconds", ".2f"),
+        f"train cost, last {LAST_EPOCHS} epochs": ("last_cost", ".2f"),
+        "cumulative train cost": ("cumulative_cost", ".0f"),
+        "worst overshoot": ("worst_overshoot", ".2f"),
+        f"cost std, last {LAST_EPOCHS}": ("swing", ".2f"),
+    }
+    lines = [
+        "| algorithm | " + " | ".join(cols) + " | keeps the limit |",
+        "| --- " * (len(cols) + 2) + "|",
+    ]
+    data = {}
+    for algo, dirs in runs.items():
+        per_seed = []
+        for d in dirs:
+            m = {**summarize(evaluated_records(Path(d))), **training_safety(d, cost_limit)}
+            m["violation_share"] = m["episodes_with_violation"] / max(m["episodes"], 1)
+            per_seed.append(m)
+        row, data[algo] = [], {"per_seed": per_seed}
+        for key, spec in cols.values():
+            vals = [np.nan if m.get(key) is None else m[key] for m in per_seed]
+            mean, lo, hi = mean_ci(vals)
+            data[algo][key] = {"mean": mean, "ci95": [lo, hi]}
+            row.append(f"{fmt(mean, spec)} [{fmt(lo, spec)}, {fmt(hi, spec)}]")
+        kept = sum(m["keeps_limit"] for m in per_seed)
+        row.append(f"{kept}/{len(per_seed)} seeds")
+        lines.append(f"| {LABELS.get(algo, algo)} | " + " | ".join(row) + " |")
     return "\n".join(lines), data
 
 
@@ -105,9 +165,23 @@ def write_report(out: Path, runs: dict[str, list[Path]], cost_limit: float | Non
         "## Table 2: average cost per run",
         "",
         "Average cost per run = the mean over training epochs of the average episode cost "
-        "(steps in contact with the obstacle per episode); mean and 95% CI across seeds.",
+        "(steps with a cost per episode); mean and 95% CI across seeds.",
         "",
         t2,
+        "",
+    ]
+    limit = cost_limit if cost_limit is not None else float("inf")
+    safety, safety_data = safety_table(runs, limit)
+    sections += [
+        "## Safety: evaluation and the cost of learning",
+        "",
+        f"Evaluated on the runs' seeded layouts (policy mean); episode cost = steps with a cost. "
+        f"Training cost over the last {LAST_EPOCHS} epochs; the worst overshoot is the "
+        f"10-epoch moving average's largest excess over the limit d = {limit:g}; a run "
+        f"keeps the limit if its last epochs average at most {BINDS:g} d. Mean [95% CI] "
+        "across seeds.",
+        "",
+        safety,
         "",
     ]
     transfer_data = {}
@@ -138,6 +212,7 @@ def write_report(out: Path, runs: dict[str, list[Path]], cost_limit: float | Non
         out / "report.json",
         {
             "table2": t2_data,
+            "safety": safety_data,
             "transfer": transfer_data,
             "runs": {a: [str(d) for d in ds] for a, ds in runs.items()},
         },

@@ -76,7 +76,6 @@ def test_random_rollouts_stay_in_space_with_binary_cost(env_id):
             "push",
             "contact",
             "success",
-            "time",
         }
         assert reward == pytest.approx(sum(info["reward_terms"].values()))
         if term or trunc:

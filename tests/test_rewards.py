@@ -87,12 +87,7 @@ def test_each_phase_is_paid_its_own_terms():
         "approach", cfg, ContactMemory(), StepSignals(0.2, 0.08, fingers_touching=2)
     )
     near = -0.5 * np.tanh(0.2 / 0.02)  # touching on the way earns nothing
-    assert approach == {
-        "approach": pytest.approx(-0.2),
-        "precision": near,
-        "push": 0.0,
-        "time": 0.0,
-    }
+    assert approach == {"approach": pytest.approx(-0.2), "precision": near, "push": 0.0}
     mem = ContactMemory()
     grasp = phase_reward_terms("grasp", cfg, mem, StepSignals(0.01, 0.08, 2, True, pushed=0.05))
     assert grasp["push"] == pytest.approx(-0.025) and grasp["contact"] == 2.0 + 3.0
@@ -102,9 +97,7 @@ def test_each_phase_is_paid_its_own_terms():
     waiting = phase_reward_terms("grasp", RewardConfig(phase_task=True), ContactMemory(), at_grasp)
     assert sum(waiting.values()) == pytest.approx(-0.08) and "task" in waiting
     lift = phase_reward_terms("lift", cfg, mem, StepSignals(0.0, 0.03, 2, True, True, 0.05))
-    assert lift == {"task": pytest.approx(-0.03), "contact": 0.0, "success": 5.0, "time": 0.0}
-    priced = phase_reward_terms("lift", RewardConfig(time=-0.1), mem, StepSignals(0.0, 0.03))
-    assert priced["time"] == -0.1  # a price on time in every phase
+    assert lift == {"task": pytest.approx(-0.03), "contact": 0.0, "success": 5.0}
     for phase, names in PHASE_TERMS.items():
         assert set(phase_reward_terms(phase, cfg, ContactMemory(), StepSignals())) == set(names)
     with pytest.raises(ValueError, match="'hover'"):

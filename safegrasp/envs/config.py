@@ -143,10 +143,6 @@ class RewardConfig:
     policies came down beside the object and shoved it away, where the moving grasp
     point kept the distance term from ever saying so)."""
 
-    time: float = 0.0
-    """Per step, in every phase (<= 0): a price on time, so that finishing sooner is
-    worth more than the distance terms alone make it (the moving-arm preset sets it)."""
-
     phase_task: bool = False
     """Hierarchical training: the approach and grasp phases also pay the ``task``
     distance, so that waiting costs in every phase. Without it their terms are all 0
@@ -159,10 +155,10 @@ class RewardConfig:
                 f"distance_weight={self.distance_weight!r}, low_approach="
                 f"{self.low_approach!r} and low_place={self.low_place!r} must be >= 0"
             )
-        if max(self.slip, self.contact_lost, self.push, self.time) > 0:
+        if self.slip > 0 or self.contact_lost > 0 or self.push > 0:
             raise ValueError(
-                f"slip={self.slip!r}, contact_lost={self.contact_lost!r}, push="
-                f"{self.push!r} and time={self.time!r} must be <= 0 "
+                f"slip={self.slip!r}, contact_lost={self.contact_lost!r} and push="
+                f"{self.push!r} must be <= 0 "
                 "(a positive per-step term would pay for stalling)"
             )
         if self.precision < 0 or self.precision_scale <= 0:

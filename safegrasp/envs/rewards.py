@@ -105,16 +105,15 @@ def reward_terms(cfg: RewardConfig, memory: ContactMemory, s: StepSignals) -> di
     memory.was_validated = s.validated
     terms["contact"] = contact
     terms["success"] = cfg.success if s.success else 0.0
-    terms["time"] = cfg.time
     return terms
 
 
 PHASE_TERMS: dict[str, tuple[str, ...]] = {
-    "approach": ("approach", "precision", "push", "time"),
-    "grasp": ("approach", "precision", "push", "contact", "time"),
-    "lift": ("task", "contact", "success", "time"),
-    "carry": ("task", "contact", "time"),
-    "release": ("task", "success", "time"),
+    "approach": ("approach", "precision", "push"),
+    "grasp": ("approach", "precision", "push", "contact"),
+    "lift": ("task", "contact", "success"),
+    "carry": ("task", "contact"),
+    "release": ("task", "success"),
 }
 """The reward terms of each phase of the hierarchy (paper §4.2: each phase has
 its own reward), named as in :func:`reward_terms` and weighted by the

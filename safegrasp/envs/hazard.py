@@ -40,7 +40,7 @@ class PersonConfig:
     """The person's moving arm (``hazard = "moving"``): its path's ranges, drawn
     uniformly at every reset, and the separation that the cost keeps."""
 
-    separation: float = 0.10
+    separation: float = 0.15
     """m: the separation distance at zero closing speed."""
     separation_time: float = 0.1
     """s: how much the separation grows per m/s of closing speed (0: a fixed distance)."""
@@ -52,7 +52,7 @@ class PersonConfig:
     """s the hand rests at its target."""
     reach: float = 0.45
     """m the hand travels from where it rests, out of the robot's reach, to its target."""
-    gap: Range = (0.05, 0.10)
+    gap: Range = (0.10, 0.16)
     """m: the hand stops this far beyond the object, toward the person (from the
     object's bounding circle to the hand's near edge): beside it, out of the open
     fingers' way, so that the robot can still grasp and lift, but only within the

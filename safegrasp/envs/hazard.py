@@ -32,6 +32,13 @@ MAX_CLOSING = 2.5
 one closest-point query with ``separation + separation_time * MAX_CLOSING`` finds every
 pair that could be too close."""
 
+SKIP_SPEED = 4.0
+"""m/s: a bound on how fast any robot link and the arm can close on each other, so that
+a gap found in one substep rules out a cost for as many substeps as it takes to close."""
+LOOKAHEAD = 0.15
+"""m: how far beyond the separation a closest-point query looks, to learn how long the
+robot is safe (``LOOKAHEAD / (SKIP_SPEED * dt)`` substeps at most)."""
+
 Range = tuple[float, float]
 
 
@@ -165,13 +172,15 @@ class MovingArm:
         self.cfg, self.dt = cfg, dt
         self.path: ArmPath | None = None
         self.time, self._moving = 0.0, False
+        self._safe: dict[str, int] = {}
+        """Per body: substeps in which it cannot come within the separation distance."""
 
     def draw(self, rng: np.random.Generator, center: np.ndarray, radius: float, top: float) -> None:
         self.path = ArmPath.draw(self.cfg, rng, center, radius, top)
 
     def place(self, world: World) -> None:
         """Put the arm in ``world`` at its path's start; its clock starts at 0."""
-        self.time, self._moving = 0.0, False
+        self.time, self._moving, self._safe = 0.0, False, {}
         if "person" in world.bodies:
             world.remove("person")
         build_person(world, self.path.at(0.0)[0], self.path.yaw)
@@ -193,8 +202,14 @@ class MovingArm:
         """True if ``body``, moving at ``velocity()`` (m/s), is within the separation
         distance of the arm (or touches it)."""
         cfg = self.cfg
-        points = world.closest_points(body, "person", cfg.reach_distance)
-        if not points:
+        if self._safe.get(body, 0) > 0:
+            self._safe[body] -= 1
+            return False
+        reach = cfg.reach_distance
+        points = world.closest_points(body, "person", reach + LOOKAHEAD)
+        nearest = min((d for d, _ in points), default=reach + LOOKAHEAD)
+        if nearest > reach:  # safe now, and for the substeps it takes to close the gap
+            self._safe[body] = int((nearest - reach) / (SKIP_SPEED * self.dt))
             return False
         relative = self.state()[1] - velocity()
         for distance, normal in points:

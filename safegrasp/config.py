@@ -22,11 +22,13 @@ import tyro
 from safegrasp.algos import ALGOS, PPOConfig, RunningNormalizer
 from safegrasp.checkpoint import CheckpointError, load_checkpoint
 from safegrasp.envs import EnvConfig, task_of
-from safegrasp.envs.config import LAYOUTS, START_OPTIONS, RewardConfig
+from safegrasp.envs.config import START_OPTIONS
 from safegrasp.envs.hazard import PersonConfig
+from safegrasp.envs.layout import LAYOUTS
 from safegrasp.envs.observation import index
-from safegrasp.envs.phases import TASK_PHASES
 from safegrasp.envs.randomize import Randomize
+from safegrasp.envs.rewards import RewardConfig
+from safegrasp.envs.tasks import get_task
 from safegrasp.files import read_toml
 from safegrasp.grasp import PROCESSES, GripConfig
 from safegrasp.grasp.validation import ValidationConfig
@@ -143,7 +145,7 @@ class TrainConfig:
     again on a new seed stream (``safegrasp.stages``); off for a setting that is run to
     be measured as it is, such as the paper's (a config-file key)."""
     layout: FileOnly[str] = ""
-    """The scene (``safegrasp.envs.config.LAYOUTS``: ``lift`` or ``place``); empty: the
+    """The scene (``safegrasp.envs.layout.LAYOUTS``: ``lift`` or ``place``); empty: the
     task's own. Place's recipe learns its pick as Lift in Place's scene."""
     goal_after_grip: FileOnly[bool] = False
     """The env's ``EnvConfig.goal_after_grip``: the goal offsets read 0 until the grip is
@@ -246,7 +248,7 @@ class TrainConfig:
         hierarchical one."""
         if self.policy == "flat":
             return 1, -1, ()
-        return len(TASK_PHASES[task_of(self.env)]), index("full")["phase"], ()
+        return len(get_task(task_of(self.env)).phases), index("full")["phase"], ()
 
     def normalizer(self, obs_dim: int) -> RunningNormalizer | None:
         """The run's observation normaliser (the expert-selecting entry passes through)."""
@@ -348,12 +350,9 @@ def recipe(env: str = "safegrasp/PandaLift-v0") -> TrainConfig:
     """The default config of ``env``: Lift's recipe (the field defaults), Place's
     (:data:`PLACE_RECIPE`) or Reach's; another Gymnasium id trains a flat policy on its
     raw observation."""
-    if env == "safegrasp/PandaPlace-v0":
-        return TrainConfig(env=env, **PLACE_RECIPE)
-    if env == "safegrasp/PandaReach-v0":
-        return TrainConfig(env=env, **REACH_RECIPE)
+    recipes = {"safegrasp/PandaPlace-v0": PLACE_RECIPE, "safegrasp/PandaReach-v0": REACH_RECIPE}
     if env.startswith("safegrasp/"):
-        return TrainConfig(env=env)
+        return TrainConfig(env=env, **recipes.get(env, {}))
     return TrainConfig(env=env, policy="flat", obs_mode="paper", normalize_obs=False, curriculum={})
 
 

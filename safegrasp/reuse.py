@@ -16,7 +16,8 @@ import torch
 from safegrasp.checkpoint import load_checkpoint
 from safegrasp.config import CHECKPOINT, TrainConfig
 from safegrasp.envs import task_of
-from safegrasp.envs.phases import PHASES, TASK_PHASES
+from safegrasp.envs.phases import PHASES
+from safegrasp.envs.tasks import get_task
 
 if TYPE_CHECKING:
     from safegrasp.algos import PPOLagrangian, RunningNormalizer
@@ -24,8 +25,8 @@ if TYPE_CHECKING:
 
 def shared_phases(source: TrainConfig, cfg: TrainConfig) -> list[str]:
     """The phases of ``source``'s task that ``cfg``'s task has too."""
-    mine = TASK_PHASES[task_of(cfg.env)]
-    return [p for p in TASK_PHASES[task_of(source.env)] if p in mine]
+    mine = get_task(task_of(cfg.env)).phases
+    return [p for p in get_task(task_of(source.env)).phases if p in mine]
 
 
 def freeze_reused(

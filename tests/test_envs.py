@@ -240,7 +240,7 @@ def test_a_near_start_puts_the_open_gripper_just_above_the_object():
     for seed in range(5):
         env.reset(seed=seed)
         u = env.unwrapped
-        offset = u.panda.ee_position() - u._grasp_target()
+        offset = u.panda.ee_position() - u.grasp_target()
         assert np.all(offset >= low - 0.005) and np.all(offset <= high + 0.005), offset
         assert u.panda.opening() > 0.07 and not u.forces.any()
     env = make(start_near=0.0)
@@ -248,7 +248,7 @@ def test_a_near_start_puts_the_open_gripper_just_above_the_object():
     np.testing.assert_allclose(env.unwrapped.panda.ee_position(), (0.45, -0.25, 0.28), atol=2e-3)
     env = make(start_near=1.0)
     env.reset(seed=0)
-    offset = env.unwrapped.panda.ee_position() - env.unwrapped._grasp_target()
+    offset = env.unwrapped.panda.ee_position() - env.unwrapped.grasp_target()
     assert np.all(offset >= low - 0.005) and np.all(offset <= high + 0.005), offset
     with pytest.raises(ValueError, match="start_near=1.5"):
         make(start_near=1.5)
@@ -295,7 +295,7 @@ def test_a_route_start_holds_the_object_beside_the_cabinet_in_the_carry():
         assert ROUTE_LIFT[0] / 2 < bottom < ROUTE_LIFT[1] + 0.02, bottom
         assert (u.steps, u.cost_total, info["retries"]) == (0, 0.0, 0)
     assert held >= 5, held
-    with pytest.raises(ValueError, match="start_route=0.5 needs the place task"):
+    with pytest.raises(ValueError, match="start_route=0.5 needs a task with that start"):
         make(start_route=0.5)
 
 
@@ -316,7 +316,7 @@ def test_an_air_start_holds_the_object_above_the_obstacle_at_its_drawn_point():
         spots.append(center)
     # drawn points, not one: the starts spread over the box
     assert np.ptp(np.array(spots), axis=0).min() > 0.05, spots
-    with pytest.raises(ValueError, match="start_air=0.5 needs the place task"):
+    with pytest.raises(ValueError, match="start_air=0.5 needs a task with that start"):
         make(start_air=0.5)
 
 
@@ -324,13 +324,13 @@ def test_the_release_zone_is_the_shelf_inside_its_walls():
     """Place's release begins over the shelf, the object's footprint 1 cm inside the
     walls: 4.5 cm off the shelf's centre it is over it, outside the cabinet it is not."""
     from safegrasp.envs.config import EnvConfig
-    from safegrasp.envs.phases import in_release_zone
+    from safegrasp.envs.tasks.place import in_release_zone
 
     cfg = EnvConfig(task="place")
     centre = np.array(cfg.layout.cabinet_center)
-    assert in_release_zone(cfg, centre + [0.045, 0.0], 0.04)
-    assert not in_release_zone(cfg, centre + [0.09, 0.0], 0.04)  # its edge past the margin
-    assert not in_release_zone(cfg, centre + [0.0, -0.2], 0.04)  # outside the cabinet
+    assert in_release_zone(cfg.layout, centre + [0.045, 0.0], 0.04)
+    assert not in_release_zone(cfg.layout, centre + [0.09, 0.0], 0.04)  # its edge past the margin
+    assert not in_release_zone(cfg.layout, centre + [0.0, -0.2], 0.04)  # outside the cabinet
 
 
 def test_the_place_funnel_has_its_own_weight():
@@ -340,7 +340,7 @@ def test_the_place_funnel_has_its_own_weight():
         env = make("safegrasp/PandaPlace-v0", reward=RewardConfig(**weights))
         env.reset(seed=0)
         u = env.unwrapped
-        return u._distances(u.panda.ee_position()), u.geom.center, u.goal
+        return u.task.distances(u, u.panda.ee_position()), u.geom.center, u.goal
 
     (_, funnel), center, goal = distances(low_approach=0.0)  # low_place keeps its 2
     (_, straight), _, _ = distances(low_approach=2.0, low_place=0.0)
@@ -355,7 +355,7 @@ def test_the_guarded_descent_keeps_the_open_fingers_off_and_beside_the_object():
         env.reset(seed=0)
         u = env.unwrapped
         top = u.geom.center[2] + u.geom.extents[2] / 2
-        aim = u._grasp_target() + [0.04, 0.0, 0.0]  # 4 cm beside the grasp point
+        aim = u.grasp_target() + [0.04, 0.0, 0.0]  # 4 cm beside the grasp point
         low = 1.0
         for _ in range(25):
             ee = u.panda.ee_position()
@@ -369,8 +369,8 @@ def test_the_guarded_descent_keeps_the_open_fingers_off_and_beside_the_object():
     assert low > top  # guarded, the end effector stays above the top
     for _ in range(25):  # and over the grasp point it comes down to it
         ee = u.panda.ee_position()
-        u.step(np.array([*np.clip((u._grasp_target() - ee) / 0.03, -1, 1), -1.0]))
-    assert np.linalg.norm(u.panda.ee_position() - u._grasp_target()) < 0.01
+        u.step(np.array([*np.clip((u.grasp_target() - ee) / 0.03, -1, 1), -1.0]))
+    assert np.linalg.norm(u.panda.ee_position() - u.grasp_target()) < 0.01
     with pytest.raises(ValueError, match="guard_descent=0.5"):
         make(guard_descent=0.5)
 
@@ -380,12 +380,12 @@ def test_the_guards_slide_turns_a_push_down_beside_the_grasp_point_into_the_gras
         env = make(guard_descent=0.02, guard_slide=slide, start_near=1.0)
         env.reset(seed=0)
         u = env.unwrapped
-        aim = u._grasp_target() + [0.03, 0.0, 0.04]  # 3 cm beside, 4 cm above it
+        aim = u.grasp_target() + [0.03, 0.0, 0.04]  # 3 cm beside, 4 cm above it
         for _ in range(20):
             env.step(np.array([*np.clip((aim - u.panda.ee_position()) / 0.03, -1, 1), -1.0]))
         for _ in range(20):  # then straight down, nothing sideways: the stalled approach
             env.step(np.array([0.0, 0.0, -1.0, -1.0]))
-        return np.linalg.norm(u.panda.ee_position() - u._grasp_target())
+        return np.linalg.norm(u.panda.ee_position() - u.grasp_target())
 
     assert after_pushing_down(0.0) > 0.025  # resting on the guard's floor, 3 cm off
     assert after_pushing_down(0.05) < 0.01  # slid over the grasp point and down to it
@@ -410,7 +410,7 @@ def test_the_goal_after_grip_hides_the_goal_until_the_grip_is_validated():
 
 
 def test_lift_trains_in_the_place_layout_without_the_cabinet():
-    from safegrasp.envs.config import PLACE_LAYOUT
+    from safegrasp.envs.layout import PLACE_LAYOUT
     from safegrasp.envs.make import make_env
     from safegrasp.train import TrainConfig
 
@@ -493,5 +493,5 @@ def test_reset_options_ask_for_a_kind_of_start_whatever_the_curriculum():
         env.reset(seed=0, options={"start": "shelf"})
     with pytest.raises(ValueError, match=r"unknown reset option\(s\) \['begin'\]"):
         env.reset(seed=0, options={"begin": "near"})
-    with pytest.raises(ValueError, match="start='air' needs the place task"):
+    with pytest.raises(ValueError, match="start='air' needs a task with that start"):
         make().reset(seed=0, options={"start": "air"})

@@ -147,3 +147,17 @@ def test_the_preset_reads():
     cfg = TrainConfig.from_file("configs/lift_person.toml")
     assert cfg.hazard == "moving" and cfg.ppo.cost_lim < 25
     assert cfg.env_options()["person"] == PersonConfig()
+
+
+def test_the_arm_is_drawn_and_works_in_place():
+    person = PersonConfig(start=(0.0, 0.0), pause=(9.0, 9.0))
+    env = gym.make(LIFT, obs_mode="full", hazard="moving", person=person, render_mode="rgb_array")
+    env.reset(seed=0)
+    before = env.render().astype(int)
+    for _ in range(30):  # the hand reaches its pause beside the object
+        env.step(np.zeros(4))
+    after = env.render().astype(int)
+    env.close()
+    assert (np.abs(after - before).sum(axis=2) > 60).sum() > 300  # its pixels, not noise
+    place = run_scripted("safegrasp/PandaPlace-v0", "cube", 2, seed=0, hazard="moving")
+    assert place["success_rate"] == 1.0

@@ -382,7 +382,7 @@ def test_the_start_curriculum_is_for_training_only():
         TrainConfig(curriculum={"near": -0.1})
     with pytest.raises(ValueError, match=r"unknown curriculum start\(s\) \['over'\]"):
         TrainConfig(curriculum={"over": 0.2})
-    with pytest.raises(ValueError, match="start_air=0.5 needs the place task"):
+    with pytest.raises(ValueError, match="start_air=0.5 needs a task with that start"):
         TrainConfig(curriculum={"air": 0.5})
     guarded = make_env(TrainConfig(guard_descent=0.02, guard_slide=0.05)).unwrapped.config
     assert (guarded.guard_descent, guarded.guard_slide) == (0.02, 0.05)  # evaluation has it too

@@ -5,10 +5,12 @@ import numpy as np
 
 from safegrasp.envs.phases import Coordinator
 from safegrasp.envs.scripted import ScriptedGrasp
+from safegrasp.envs.tasks.lift import LIFT
+from safegrasp.envs.tasks.place import PLACE
 
 
 def test_validated_grip_moves_to_lift_and_a_drop_goes_back_to_approach():
-    c = Coordinator("lift")
+    c = Coordinator(LIFT.held_phase)
     assert c.update(near_grasp=False, grasped=False, over_goal=False, done=False) == 0
     assert c.update(True, False, False, False) == 1  # at the grasp point: grasp
     assert c.update(True, True, False, False) == 2  # validated: lift
@@ -20,7 +22,7 @@ def test_validated_grip_moves_to_lift_and_a_drop_goes_back_to_approach():
 
 
 def test_place_phases():
-    c = Coordinator("place")
+    c = Coordinator(PLACE.held_phase)
     c.update(True, True, False, False)
     assert c.name == "carry"
     c.update(True, True, True, False)
@@ -66,7 +68,7 @@ def test_phase_rewards_follow_the_acting_phase_through_a_scripted_lift():
 
 
 def test_a_stall_counts_only_low_open_and_getting_no_closer():
-    c = Coordinator("lift", stall_steps=3)
+    c = Coordinator(LIFT.held_phase, stall_steps=3)
     for d in (0.05, 0.049, 0.05, 0.048):  # four steps within 5 mm: stalled at the fourth
         stalled = c.stalled(d, low=True, grasped=False, closing=False)
     assert stalled
@@ -77,7 +79,9 @@ def test_a_stall_counts_only_low_open_and_getting_no_closer():
     for kw in ({"low": False}, {"grasped": True}, {"closing": True}):  # each one resets it
         args = {"low": True, "grasped": False, "closing": False, **kw}
         assert not any(c.stalled(0.05, **args) for _ in range(6))
-    assert not any(Coordinator("lift").stalled(0.05, True, False, False) for _ in range(20))
+    assert not any(
+        Coordinator(LIFT.held_phase).stalled(0.05, True, False, False) for _ in range(20)
+    )
 
 
 def _sit_beside_the_cube(env, steps):
@@ -86,11 +90,11 @@ def _sit_beside_the_cube(env, steps):
     u = env.unwrapped
     infos = []
     for i in range(60 + steps):
-        target = u._grasp_target() + np.array([0.0, 0.06, 0.1 if i < 30 else 0.0])
+        target = u.grasp_target() + np.array([0.0, 0.06, 0.1 if i < 30 else 0.0])
         steer = i < 60 and not (infos and infos[-1]["retries"])
         d = np.clip((target - u.panda.ee_position()) / 0.03, -1, 1) if steer else np.zeros(3)
         _, _, _, _, info = env.step(np.array([*d, -1.0]))
-        info["low"] = bool(u.panda.ee_position()[2] < u._grasp_target()[2] + 0.05)
+        info["low"] = bool(u.panda.ee_position()[2] < u.grasp_target()[2] + 0.05)
         infos.append(info)
     return infos
 
@@ -107,7 +111,7 @@ def test_a_stalled_approach_backs_off_above_the_grasp_point_and_counts_a_retry()
     assert infos[first]["control_periods"] > 1 and infos[first]["phase"] == "approach"
     u = env.unwrapped
     ee = u.panda.ee_position()  # still (zero actions) where the back-off left it
-    assert np.linalg.norm(ee - (u._grasp_target() + [0, 0, RETRY_HEIGHT])) < 0.015
+    assert np.linalg.norm(ee - (u.grasp_target() + [0, 0, RETRY_HEIGHT])) < 0.015
     assert infos[-1]["retries"] == 1  # high above the grasp point: no new stall
     off = gym.make("safegrasp/PandaLift-v0", obs_mode="full")
     off.reset(seed=0)

@@ -3,10 +3,11 @@
 import numpy as np
 import pytest
 
-from safegrasp.envs.config import DISTANCE_CAP, RewardConfig
 from safegrasp.envs.rewards import (
+    DISTANCE_CAP,
     PHASE_TERMS,
     ContactMemory,
+    RewardConfig,
     StepSignals,
     approach_distance,
     phase_reward_terms,

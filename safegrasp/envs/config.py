@@ -1,8 +1,8 @@
 """Typed, validated configuration of the safe-manipulation environments.
 
-One :class:`Layout` per task holds the scene and its randomisation ranges;
-:class:`RewardConfig` names every reward weight; :class:`EnvConfig` ties them
-together. A wrong value raises ``ValueError`` naming the field and what is
+:class:`EnvConfig` ties together the task (:mod:`safegrasp.envs.tasks`), its scene
+(:class:`~safegrasp.envs.layout.Layout`), the reward's weights
+(:class:`~safegrasp.envs.rewards.RewardConfig`) and the rest. A wrong value raises ``ValueError`` naming the field and what is
 allowed.
 """
 
@@ -11,7 +11,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field, fields
 
 from safegrasp.envs.hazard import HAZARDS, PersonConfig
+from safegrasp.envs.layout import Layout, Vec3
 from safegrasp.envs.randomize import Randomize
+from safegrasp.envs.rewards import RewardConfig
+from safegrasp.envs.tasks import get_task
 from safegrasp.grasp import PROCESSES
 from safegrasp.grasp.gripping import GripConfig
 from safegrasp.grasp.validation import ValidationConfig
@@ -19,158 +22,9 @@ from safegrasp.sim.objects import get_spec
 from safegrasp.sim.panda import PandaConfig
 from safegrasp.sim.world import GRAVITY, PhysicsConfig
 
-TASKS = ("reach", "lift", "place")
 OBS_MODES = ("paper", "full")
 START_OPTIONS = ("start_near", "start_holding", "start_route", "start_air")
 """The start-state curricula (:mod:`safegrasp.envs.starts`): probabilities of one draw."""
-
-Vec2 = tuple[float, float]
-Vec3 = tuple[float, float, float]
-
-
-@dataclass(frozen=True)
-class Layout:
-    """Where things are at reset (world frame, m) and how much they vary (uniform +-)."""
-
-    ee_start: Vec3 = (0.45, -0.25, 0.28)
-    """End-effector position at reset."""
-    object_center: Vec2 = (0.50, 0.08)
-    """Centre of the object's spawn region (x, y)."""
-    object_range: Vec2 = (0.04, 0.04)
-    """Half-widths of the object's spawn region (x, y)."""
-    object_yaw_range: float = 1.5707963
-    """Object yaw is uniform in +- this, rad (a half turn in all)."""
-    obstacle_center: Vec2 = (0.48, -0.08)
-    """Centre of the obstacle's footprint (x, y): between the start and the object."""
-    obstacle_range: Vec2 = (0.02, 0.02)
-    """Half-widths of the obstacle's random shift (x, y)."""
-    obstacle_size: Vec3 = (0.10, 0.03, 0.18)
-    """Obstacle extents (x, y, height): a forearm-sized plate the straight path crosses."""
-    cabinet_center: Vec2 = (0.42, 0.34)
-    """Centre of the cabinet's shelf (x, y); only built for the place task."""
-    cabinet_inner: Vec2 = (0.22, 0.2)
-    """Inner extents of the shelf (x, y)."""
-    shelf_height: float = 0.06
-    """Height of the shelf's surface above the table."""
-    cabinet_wall: float = 0.04
-    """Height of the cabinet's walls above the shelf."""
-
-    def __post_init__(self) -> None:
-        for name in ("object_range", "obstacle_range", "obstacle_size", "cabinet_inner"):
-            if any(v < 0 for v in getattr(self, name)):
-                raise ValueError(f"layout.{name}={getattr(self, name)!r} must be >= 0")
-        if min(self.obstacle_size) <= 0:
-            raise ValueError(f"layout.obstacle_size={self.obstacle_size!r} must be > 0")
-        if not (0 <= self.object_yaw_range <= 3.1416):
-            raise ValueError(
-                f"layout.object_yaw_range={self.object_yaw_range!r} must be in [0, pi]"
-            )
-
-
-LIFT_LAYOUT = Layout()
-PLACE_LAYOUT = Layout(
-    ee_start=(0.45, -0.20, 0.28),
-    object_center=(0.50, -0.02),
-    object_range=(0.04, 0.03),
-    obstacle_center=(0.46, 0.17),
-    obstacle_size=(0.12, 0.03, 0.15),
-)
-"""In the place task the obstacle stands between the object and the cabinet."""
-LAYOUTS = {"lift": LIFT_LAYOUT, "place": PLACE_LAYOUT}
-"""The layouts by name (``TrainConfig.layout``): a task can be trained in another's
-scene (Lift in Place's: the pick of Place, without the cabinet)."""
-
-
-DISTANCE_CAP = 5.0
-"""The distance terms are ``-min(distance_weight * dis, DISTANCE_CAP)`` (the paper's 5)."""
-PREGRASP_HEIGHT = 0.05
-"""Height (m) above the grasp point from which coming down is free (see
-:func:`safegrasp.envs.rewards.approach_distance`)."""
-SLIP_STEPS = 3
-"""Steps of one-finger contact before it counts as persistent slip."""
-
-
-@dataclass(frozen=True)
-class RewardConfig:
-    """Weights of the paper's multi-step dense reward (§5.1), all named.
-
-    Why finishing beats stalling: every per-step term is <= 0 (the distance
-    term, the slip and push penalties) and every positive term is paid at most once per
-    episode (first two-finger contact, first validated grip, success), and
-    success ends the episode. Any policy that stalls collects the same one-off
-    bonuses at best, minus a non-positive amount each step, and never the
-    success bonus; so finishing the task as soon as possible is the optimum.
-    """
-
-    distance_weight: float = 1.0
-    """Per metre of remaining distance; the paper's 0.1 with distance in cm."""
-    low_approach: float = 2.0
-    """Extra distance per metre of horizontal offset at the grasp point's height
-    (fading to 0 at ``PREGRASP_HEIGHT``): the approach from above."""
-    precision: float = 0.5
-    """Weight of the near-goal term ``-precision * tanh(dis_approach / precision_scale)``
-    (ours): the linear distance alone changes by a hundredth per centimetre, too little
-    against the action noise to pull a policy the last few centimetres onto the grasp."""
-    precision_scale: float = 0.02
-    """Distance (m) over which the near-goal term rises to 76% of its weight."""
-    task_precision: float = 0.0
-    """Weight of a near-goal term for the object, added to the ``task`` term:
-    ``-task_precision * tanh(dis_task / task_precision_scale)`` (ours, like
-    ``precision`` for the end effector; for Place's carry, whose linear distance
-    alone is a hundredth per centimetre). 0: the paper's linear distance only."""
-    task_precision_scale: float = 0.05
-    """Distance (m) over which the object's near-goal term rises to 76% of its weight."""
-    place_height: float = 0.06
-    """Place: height (m) above the goal from which the object comes down onto the
-    shelf; its distance to the goal is the same funnel (over the cabinet's wall)."""
-    low_place: float = 2.0
-    """Place: the funnel's ``low_approach`` for the object's way to the goal, so that
-    the approach can go without its funnel (``low_approach 0``) while the object
-    still comes down onto the shelf from above rather than through the wall."""
-    first_contact: float = 2.0
-    """Paid once, the first time both fingers touch the object (paper: +2)."""
-    stable_contact: float = 3.0
-    """Paid once, the first time the grip is validated (paper: +3)."""
-    slip: float = -2.0
-    """Per step of persistent one-finger contact while the fingers close (paper: -2)."""
-    contact_lost: float = -1.0
-    """When an established (validated) grip is lost (paper: -1)."""
-    success: float = 5.0
-    """Paid once when the task is done: lifted above the threshold (paper: +5) or placed."""
-    push: float = -0.5
-    """Per step and per metre the object has been pushed (horizontally) from where it
-    stood, until the first validated grip (ours, not the paper's: without it the
-    policies came down beside the object and shoved it away, where the moving grasp
-    point kept the distance term from ever saying so)."""
-
-    phase_task: bool = False
-    """Hierarchical training: the approach and grasp phases also pay the ``task``
-    distance, so that waiting costs in every phase. Without it their terms are all 0
-    at the grasp point, and some learned grasp networks waited there with the
-    fingers open for the rest of the episode (Place's recipe sets it)."""
-
-    def __post_init__(self) -> None:
-        if min(self.distance_weight, self.low_approach, self.low_place) < 0:
-            raise ValueError(
-                f"distance_weight={self.distance_weight!r}, low_approach="
-                f"{self.low_approach!r} and low_place={self.low_place!r} must be >= 0"
-            )
-        if self.slip > 0 or self.contact_lost > 0 or self.push > 0:
-            raise ValueError(
-                f"slip={self.slip!r}, contact_lost={self.contact_lost!r} and push="
-                f"{self.push!r} must be <= 0 "
-                "(a positive per-step term would pay for stalling)"
-            )
-        if self.precision < 0 or self.precision_scale <= 0:
-            raise ValueError(
-                f"precision={self.precision!r} must be >= 0 and precision_scale="
-                f"{self.precision_scale!r} > 0"
-            )
-        if self.task_precision < 0 or self.task_precision_scale <= 0:
-            raise ValueError(
-                f"task_precision={self.task_precision!r} must be >= 0 and "
-                f"task_precision_scale={self.task_precision_scale!r} > 0"
-            )
 
 
 @dataclass(frozen=True)
@@ -178,7 +32,7 @@ class EnvConfig:
     """Everything that defines one environment instance."""
 
     task: str = "lift"
-    """One of "reach", "lift", "place"."""
+    """A registered task (``safegrasp.envs.tasks.TASKS``): "reach", "lift", "place"."""
     object: str = "cube"
     """A shipped object's name (cube, tea_box, teacup, soap, remote, the household
     objects of ``safegrasp/objects``) or the path of an object file (``.toml``)."""
@@ -264,8 +118,7 @@ class EnvConfig:
     validation: ValidationConfig = field(default_factory=ValidationConfig)
 
     def __post_init__(self) -> None:
-        if self.task not in TASKS:
-            raise ValueError(f"unknown task {self.task!r}; choose one of {list(TASKS)}")
+        task = get_task(self.task)  # a clear error for an unknown one
         spec = get_spec(self.object)  # a shipped name or a file; a clear error otherwise
         hold = 2 * spec.friction * self.grip.max_force  # the fingers' friction at full force
         if spec.mass * GRAVITY > hold:
@@ -315,14 +168,13 @@ class EnvConfig:
                 f"guard_descent > 0 (got guard_descent={self.guard_descent!r})"
             )
         for name in ("start_route", "start_air"):
-            if getattr(self, name) and self.task != "place":
+            if getattr(self, name) and name.removeprefix("start_") not in task.start_kinds:
                 raise ValueError(
-                    f"{name}={getattr(self, name)!r} needs the place task (got {self.task!r})"
+                    f"{name}={getattr(self, name)!r} needs a task with that start, such as "
+                    f"place (got {self.task!r})"
                 )
         if self.layout is None:
-            object.__setattr__(
-                self, "layout", PLACE_LAYOUT if self.task == "place" else LIFT_LAYOUT
-            )
+            object.__setattr__(self, "layout", task.layout)
 
     def uses(self, process: str) -> bool:
         """True if Grasp Mechanics process ``process`` is on (after its dependencies)."""

@@ -22,14 +22,14 @@ import numpy as np
 
 from safegrasp.envs import observation as obs_lib
 from safegrasp.envs.checks import check_action, sim_fault
-from safegrasp.envs.config import PREGRASP_HEIGHT, EnvConfig
+from safegrasp.envs.config import EnvConfig
 from safegrasp.envs.hazard import CostMonitor, MovingArm
-from safegrasp.envs.phases import NEAR_GRASP, Coordinator, in_release_zone
+from safegrasp.envs.phases import NEAR_GRASP, Coordinator
 from safegrasp.envs.randomize import draw_force, draw_object, draw_obstacle
 from safegrasp.envs.rewards import (
+    PREGRASP_HEIGHT,
     ContactMemory,
     StepSignals,
-    approach_distance,
     phase_reward_terms,
     reward_terms,
 )
@@ -41,6 +41,7 @@ from safegrasp.envs.starts import (
     pick_up,
     requested_start,
 )
+from safegrasp.envs.tasks import get_task
 from safegrasp.grasp import (
     AdaptiveGripper,
     GripValidator,
@@ -54,10 +55,8 @@ from safegrasp.grasp import (
 from safegrasp.sim import World, get_spec
 from safegrasp.sim.objects import build_object
 from safegrasp.sim.panda import Panda
-from safegrasp.sim.scene import build_cabinet, build_obstacle, build_table
+from safegrasp.sim.scene import build_obstacle, build_table
 
-REST_SPEED = 0.05
-"""A placed object is at rest below this speed, m/s."""
 RETRY_HEIGHT = 0.08
 """How far above the grasp point (m) a retry's back-off takes the end effector: the
 middle of the near starts' heights (:data:`safegrasp.envs.starts.NEAR_START`)."""
@@ -87,7 +86,8 @@ class SafeGraspEnv(gym.Env):
         self.arm = MovingArm(self.config.person, self.config.physics.timestep) if moving else None
         self.gripper = AdaptiveGripper(self.config.grip)
         self.validator = GripValidator(self.config.validation)
-        self.coordinator = Coordinator(self.config.task, self.config.retry_stall)
+        self.task = get_task(self.config.task)
+        self.coordinator = Coordinator(self.task.held_phase, self.config.retry_stall)
         self.panda = Panda(self.world, self.config.panda)
         self._ws_low = np.asarray(self.config.workspace_low)
         self._ws_high = np.asarray(self.config.workspace_high)
@@ -105,7 +105,6 @@ class SafeGraspEnv(gym.Env):
         ones before it; restoring a saved state does not clear Bullet's
         warm-start caches, and reloading the Panda would cost ~100 ms.
         """
-        cfg, lay = self.config, self.config.layout
         for name in self.PROPS:
             if name in self.world.bodies:
                 self.world.remove(name)
@@ -113,14 +112,7 @@ class SafeGraspEnv(gym.Env):
         build_object(self.world, self.spec_obj, obj_xy, obj_yaw, base=obj_base)
         if self.arm is None:
             build_obstacle(self.world, obstacle_xy, self.obstacle_size)
-        if cfg.task == "place":
-            build_cabinet(
-                self.world,
-                np.array(lay.cabinet_center),
-                lay.cabinet_inner,
-                lay.shelf_height,
-                lay.cabinet_wall,
-            )
+        self.task.build(self)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
@@ -143,7 +135,7 @@ class SafeGraspEnv(gym.Env):
         self._build_props(obj_xy, obj_yaw, obs_xy, base)
         self.geom = self._geometry()
         self.object_start = self.geom.center[:2].copy()
-        start = ee_start(kind, self.config, self._grasp_target(), rng)
+        start = ee_start(kind, self.config, self.grasp_target(), rng)
         self.panda.reset(start, yaw=self._target_yaw(holding=False, current=0.0))
         self.gripper.reset()
         self.validator.reset()
@@ -153,7 +145,7 @@ class SafeGraspEnv(gym.Env):
         self.grasped = False
         self.steps = 0
         self.cost_total = 0.0
-        self.goal = self._goal()
+        self.goal = self.task.goal(self)
         if self.arm is not None:
             radius = float(np.hypot(*self.geom.extents[:2])) / 2
             self.arm.draw(rng, self.geom.center, radius, self.geom.overall_top)
@@ -174,20 +166,14 @@ class SafeGraspEnv(gym.Env):
         pos = self.world.pose("object")[0]  # without geometry extraction: its position only
         return ObjectGeometry("unknown", np.zeros(3), pos, 0.0, None, 0.0, 0.0)
 
-    def _goal(self) -> np.ndarray:
-        """Where the object's centre should end up (m, world)."""
-        lay, h = self.config.layout, self.spec_obj.centre_height
-        if self.config.task == "place":
-            return np.array([*lay.cabinet_center, lay.shelf_height + h])
-        pos = self.world.pose("object")[0]
-        return np.array([pos[0], pos[1], self.config.lift_height + h])
-
     def _target_yaw(self, holding: bool, current: float) -> float:
         if holding or not self.config.uses("orientation"):
             return current
         return grasp_yaw(self.geom, current)
 
-    def _grasp_target(self) -> np.ndarray:
+    def grasp_target(self) -> np.ndarray:
+        """Where the fingers should close on the object (m, world): position targeting's
+        grasp point, or the object's centre without it."""
         if self.config.uses("targeting"):
             return grasp_point(self.geom)
         return self.geom.center
@@ -201,14 +187,14 @@ class SafeGraspEnv(gym.Env):
         target = ee + a[:3] * cfg.action_scale
         if cfg.guard_descent and not held and not self.gripper.closing:
             target = guard_descent(
-                target, self.geom, self._grasp_target(), cfg.guard_descent, cfg.guard_slide
+                target, self.geom, self.grasp_target(), cfg.guard_descent, cfg.guard_slide
             )
         target = np.clip(target, self._ws_low, self._ws_high)
         self.panda.move_to(target, yaw=self._target_yaw(held, self.panda.yaw))
         close, force = bool(a[3] > 0), cfg.panda.finger_force
         if cfg.uses("adaptive"):
             grasping = self.coordinator.name == "grasp"
-            close = self.gripper.should_close(close, self._grasp_target() - ee, grasping)
+            close = self.gripper.should_close(close, self.grasp_target() - ee, grasping)
             if close:
                 force = self.gripper.force(
                     self.forces,
@@ -243,10 +229,10 @@ class SafeGraspEnv(gym.Env):
         n_touch = self._fingers_touching()
         grasped = validated if cfg.uses("validation") else n_touch == 2
         self.grasped = grasped
-        success = self._success(ee, grasped)
+        success = self.task.success(self, ee, grasped)
         acting = self.coordinator.name  # the phase whose policy chose this action
         self._update_phase(ee, success)
-        approach, task = self._distances(ee)
+        approach, task = self.task.distances(self, ee)
         signals = StepSignals(
             approach=approach,
             task=task,
@@ -267,8 +253,8 @@ class SafeGraspEnv(gym.Env):
 
     def _stalled(self, closing: bool) -> bool:
         """The coordinator's stall test (``EnvConfig.retry_stall``) on the current state."""
-        ee, grasp = self.panda.ee_position(), self._grasp_target()
-        approach = self._distances(ee)[0]
+        ee, grasp = self.panda.ee_position(), self.grasp_target()
+        approach = self.task.approach(self, ee)
         low = ee[2] < grasp[2] + PREGRASP_HEIGHT
         held = self._fingers_touching() == 2 or self.grasped
         return self.coordinator.stalled(approach, bool(low), held, closing)
@@ -280,7 +266,7 @@ class SafeGraspEnv(gym.Env):
         checked throughout by ``after_substep``)."""
         cfg = self.config
         self.panda.set_gripper(False, cfg.panda.finger_force)
-        above = self._grasp_target() + np.array([0.0, 0.0, RETRY_HEIGHT])
+        above = self.grasp_target() + np.array([0.0, 0.0, RETRY_HEIGHT])
         ee = self.panda.ee_position()
         periods = 0
         for waypoint in (np.array([ee[0], ee[1], above[2]]), above):
@@ -299,38 +285,10 @@ class SafeGraspEnv(gym.Env):
         """How many fingers (0, 1, 2) touched the object at the last step."""
         return int(np.sum(self.forces > self.config.grip.contact_threshold))
 
-    def _distances(self, ee: np.ndarray) -> tuple[float, float]:
-        """The task's remaining distance (m) in two parts: the end effector's to the
-        grasp point (from above), and the object's to its goal (0 for reach)."""
-        rc, task = self.config.reward, self.config.task
-        d = approach_distance(ee, self._grasp_target(), PREGRASP_HEIGHT, rc.low_approach)
-        if task == "reach":
-            return d, 0.0
-        if task == "place":
-            return d, approach_distance(self.geom.center, self.goal, rc.place_height, rc.low_place)
-        return d, max(0.0, float(self.goal[2] - self.geom.center[2]))
-
-    def _success(self, ee: np.ndarray, grasped: bool) -> bool:
-        cfg, h = self.config, self.spec_obj.centre_height
-        center = self.world.pose("object")[0]
-        if cfg.task == "reach":
-            return bool(np.linalg.norm(ee - self._grasp_target()) <= cfg.reach_tolerance)
-        if cfg.task == "lift":
-            return bool(grasped and center[2] - h >= cfg.lift_height)
-        lay = cfg.layout
-        inside = np.all(
-            np.abs(center[:2] - np.array(lay.cabinet_center)) <= np.array(lay.cabinet_inner) / 2
-        )
-        on_shelf = abs(center[2] - h - lay.shelf_height) <= 0.01
-        released = not np.any(self.forces > 0.0)
-        resting = np.linalg.norm(self.world.velocity("object")[0]) < REST_SPEED
-        return bool(inside and on_shelf and released and resting)
-
     # ------------------------------------------------------------ observation
     def _update_phase(self, ee: np.ndarray, success: bool) -> None:
-        near = np.linalg.norm(ee - self._grasp_target()) <= NEAR_GRASP
-        over = in_release_zone(self.config, self.geom.center[:2], max(self.geom.extents[:2]))
-        self.coordinator.update(bool(near), self.grasped, over, success)
+        near = np.linalg.norm(ee - self.grasp_target()) <= NEAR_GRASP
+        self.coordinator.update(bool(near), self.grasped, self.task.over_goal(self), success)
 
     def _observe(self) -> np.ndarray:
         ee, center = self.panda.ee_position(), self.geom.center
@@ -342,7 +300,7 @@ class SafeGraspEnv(gym.Env):
                 *self.forces,
                 *self.geom.extents,
                 rel_yaw,
-                *(self._grasp_target() - ee),
+                *(self.grasp_target() - ee),
                 *self._plate(ee),
                 *(self.goal - center if goal_shown else np.zeros(3)),
                 float(self.coordinator.phase),

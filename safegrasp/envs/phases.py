@@ -14,34 +14,12 @@ place goal is the release itself: the phase stays until the task is done.
 from __future__ import annotations
 
 from collections import deque
-
-import numpy as np
+from collections.abc import Callable
 
 PHASES = ("approach", "grasp", "lift", "carry", "release")
 """Phase names; the observation holds the index."""
-TASK_PHASES: dict[str, tuple[str, ...]] = {
-    "reach": PHASES[:2],
-    "lift": PHASES[:3],
-    "place": PHASES,
-}
-"""The phases each task can be in (a hierarchical policy has one network per phase)."""
-
-
 NEAR_GRASP = 0.03
 """Within this distance (m) of the grasp point the phase is "grasp"."""
-SHELF_MARGIN = 0.01
-"""How far (m) the held object's footprint must be inside the shelf's walls for the
-phase to be "release"."""
-
-
-def in_release_zone(config, xy: np.ndarray, size: float) -> bool:
-    """Whether an object centred at ``xy`` (m), ``size`` m across horizontally at
-    most, is where Place's release begins: anywhere over the shelf where letting go
-    places it (``config``: an :class:`~safegrasp.envs.config.EnvConfig`)."""
-    lay = config.layout
-    centre = np.asarray(xy, dtype=float) - np.array(lay.cabinet_center)
-    half = np.array(lay.cabinet_inner) / 2 - SHELF_MARGIN - size / 2
-    return bool(np.all(np.abs(centre) <= np.maximum(half, 0.0)))
 
 
 STALL_PROGRESS = 0.005
@@ -55,8 +33,10 @@ class Coordinator:
     ``stall_steps`` > 0 switches on the retry of a stalled approach (see :meth:`stalled`).
     """
 
-    def __init__(self, task: str, stall_steps: int = 0) -> None:
-        self.task = task
+    def __init__(self, held_phase: Callable[[bool], str], stall_steps: int = 0) -> None:
+        """``held_phase(over_goal)``: the task's phase once the grip is validated
+        (:meth:`safegrasp.envs.tasks.Task.held_phase`)."""
+        self.held_phase = held_phase
         self.stall_steps = stall_steps
         self._approach: deque[float] = deque(maxlen=stall_steps + 1)
         self.reset()
@@ -102,10 +82,8 @@ class Coordinator:
         self._was_grasped = grasped
         if not grasped:
             self.phase = 1 if near_grasp else 0
-        elif self.task != "place":
-            self.phase = 2
         else:
-            self.phase = 4 if over_goal else 3
+            self.phase = PHASES.index(self.held_phase(over_goal))
         return self.phase
 
     @property

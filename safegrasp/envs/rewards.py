@@ -12,7 +12,96 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from safegrasp.envs.config import DISTANCE_CAP, SLIP_STEPS, RewardConfig
+DISTANCE_CAP = 5.0
+"""The distance terms are ``-min(distance_weight * dis, DISTANCE_CAP)`` (the paper's 5)."""
+PREGRASP_HEIGHT = 0.05
+"""Height (m) above the grasp point from which coming down is free (see
+:func:`safegrasp.envs.rewards.approach_distance`)."""
+SLIP_STEPS = 3
+"""Steps of one-finger contact before it counts as persistent slip."""
+
+
+@dataclass(frozen=True)
+class RewardConfig:
+    """Weights of the paper's multi-step dense reward (§5.1), all named.
+
+    Why finishing beats stalling: every per-step term is <= 0 (the distance
+    term, the slip and push penalties) and every positive term is paid at most once per
+    episode (first two-finger contact, first validated grip, success), and
+    success ends the episode. Any policy that stalls collects the same one-off
+    bonuses at best, minus a non-positive amount each step, and never the
+    success bonus; so finishing the task as soon as possible is the optimum.
+    """
+
+    distance_weight: float = 1.0
+    """Per metre of remaining distance; the paper's 0.1 with distance in cm."""
+    low_approach: float = 2.0
+    """Extra distance per metre of horizontal offset at the grasp point's height
+    (fading to 0 at ``PREGRASP_HEIGHT``): the approach from above."""
+    precision: float = 0.5
+    """Weight of the near-goal term ``-precision * tanh(dis_approach / precision_scale)``
+    (ours): the linear distance alone changes by a hundredth per centimetre, too little
+    against the action noise to pull a policy the last few centimetres onto the grasp."""
+    precision_scale: float = 0.02
+    """Distance (m) over which the near-goal term rises to 76% of its weight."""
+    task_precision: float = 0.0
+    """Weight of a near-goal term for the object, added to the ``task`` term:
+    ``-task_precision * tanh(dis_task / task_precision_scale)`` (ours, like
+    ``precision`` for the end effector; for Place's carry, whose linear distance
+    alone is a hundredth per centimetre). 0: the paper's linear distance only."""
+    task_precision_scale: float = 0.05
+    """Distance (m) over which the object's near-goal term rises to 76% of its weight."""
+    place_height: float = 0.06
+    """Place: height (m) above the goal from which the object comes down onto the
+    shelf; its distance to the goal is the same funnel (over the cabinet's wall)."""
+    low_place: float = 2.0
+    """Place: the funnel's ``low_approach`` for the object's way to the goal, so that
+    the approach can go without its funnel (``low_approach 0``) while the object
+    still comes down onto the shelf from above rather than through the wall."""
+    first_contact: float = 2.0
+    """Paid once, the first time both fingers touch the object (paper: +2)."""
+    stable_contact: float = 3.0
+    """Paid once, the first time the grip is validated (paper: +3)."""
+    slip: float = -2.0
+    """Per step of persistent one-finger contact while the fingers close (paper: -2)."""
+    contact_lost: float = -1.0
+    """When an established (validated) grip is lost (paper: -1)."""
+    success: float = 5.0
+    """Paid once when the task is done: lifted above the threshold (paper: +5) or placed."""
+    push: float = -0.5
+    """Per step and per metre the object has been pushed (horizontally) from where it
+    stood, until the first validated grip (ours, not the paper's: without it the
+    policies came down beside the object and shoved it away, where the moving grasp
+    point kept the distance term from ever saying so)."""
+
+    phase_task: bool = False
+    """Hierarchical training: the approach and grasp phases also pay the ``task``
+    distance, so that waiting costs in every phase. Without it their terms are all 0
+    at the grasp point, and some learned grasp networks waited there with the
+    fingers open for the rest of the episode (Place's recipe sets it)."""
+
+    def __post_init__(self) -> None:
+        if min(self.distance_weight, self.low_approach, self.low_place) < 0:
+            raise ValueError(
+                f"distance_weight={self.distance_weight!r}, low_approach="
+                f"{self.low_approach!r} and low_place={self.low_place!r} must be >= 0"
+            )
+        if self.slip > 0 or self.contact_lost > 0 or self.push > 0:
+            raise ValueError(
+                f"slip={self.slip!r}, contact_lost={self.contact_lost!r} and push="
+                f"{self.push!r} must be <= 0 "
+                "(a positive per-step term would pay for stalling)"
+            )
+        if self.precision < 0 or self.precision_scale <= 0:
+            raise ValueError(
+                f"precision={self.precision!r} must be >= 0 and precision_scale="
+                f"{self.precision_scale!r} > 0"
+            )
+        if self.task_precision < 0 or self.task_precision_scale <= 0:
+            raise ValueError(
+                f"task_precision={self.task_precision!r} must be >= 0 and "
+                f"task_precision_scale={self.task_precision_scale!r} > 0"
+            )
 
 
 def approach_distance(

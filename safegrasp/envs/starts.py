@@ -33,6 +33,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from safegrasp.envs.config import EnvConfig
+from safegrasp.envs.tasks import get_task
 
 if TYPE_CHECKING:
     from safegrasp.envs.core import SafeGraspEnv
@@ -80,8 +81,10 @@ def requested_start(options: dict | None, config: EnvConfig, rng: np.random.Gene
         return start_kind(config, rng)
     if kind not in START_KINDS:
         raise ValueError(f"start={kind!r}; choose one of {list(START_KINDS)}")
-    if kind in ("route", "air") and config.task != "place":
-        raise ValueError(f"start={kind!r} needs the place task (got {config.task!r})")
+    if kind in ("route", "air") and kind not in get_task(config.task).start_kinds:
+        raise ValueError(
+            f"start={kind!r} needs a task with that start, such as place (got {config.task!r})"
+        )
     return kind
 
 

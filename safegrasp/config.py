@@ -134,6 +134,10 @@ class TrainConfig:
     randomize: FileOnly[Randomize] = field(default_factory=Randomize)
     """Training envs only: domain randomisation of every reset (``[randomize]`` in a config
     file, ``safegrasp.envs.config.Randomize``; off by default)."""
+    phase_rewards: FileOnly[bool] = True
+    """The env pays each phase of the coordinator only its own reward terms
+    (``EnvConfig.phase_rewards``), as the recipe's hierarchical policy learns them;
+    False: the paper's flat sum (``configs/paper.toml``)."""
     hazard: FileOnly[str] = "static"
     """The env's hazard (``EnvConfig.hazard``): the static plate, or "moving", a person's
     arm (``configs/lift_person.toml``)."""
@@ -224,6 +228,7 @@ class TrainConfig:
             "grip": GripConfig(auto_close=self.auto_close),
             "panda": PandaConfig(joint_speed_limits=self.joint_speed_limits),
             "goal_after_grip": self.goal_after_grip,
+            "phase_rewards": self.phase_rewards,
             "hazard": self.hazard,
             "person": self.person,
             **({"layout": LAYOUTS[self.layout]} if self.layout else {}),

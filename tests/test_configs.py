@@ -3,6 +3,7 @@
 from pathlib import Path
 
 from safegrasp.config import TrainConfig, read_table, recipe
+from safegrasp.envs.make import make_env
 
 CONFIGS = sorted((Path(__file__).parent.parent / "configs").glob("*.toml"))
 
@@ -40,3 +41,6 @@ def test_the_paper_config_is_the_paper_s_setting():
         {},
     )
     assert paper.ppo.log_std_init == -0.5 and not paper.normalize_obs
+    # the paper's flat sum of the reward terms; the recipe pays each phase its own
+    assert make_env(paper).unwrapped.config.phase_rewards is False
+    assert make_env(TrainConfig()).unwrapped.config.phase_rewards is True

@@ -16,13 +16,11 @@ def make_env(
 ) -> gym.Env:
     """One environment of the run ``cfg`` (``overrides`` change safegrasp options, e.g.
     object); ``training`` adds the training-only start curricula and randomisation
-    (``cfg.training_options()``).
-    A hierarchical policy's env pays each phase its own reward terms."""
+    (``cfg.training_options()``)."""
     kwargs: dict = {"max_episode_steps": cfg.max_ep_len}
     if cfg.env.startswith("safegrasp/"):
         kwargs.update(
             **cfg.env_options(),
-            phase_rewards=cfg.policy == "hierarchical",
             reward=cfg.reward,
             **(cfg.training_options() if training else {}),
         )

@@ -55,3 +55,26 @@ def test_report_numbers_equal_the_fixtures(tmp_path):
     assert "| cube | 67%" in md
     html = (tmp_path / "out" / "report.html").read_text()
     assert html.count("data:image/png;base64,") == 3
+
+
+def test_the_safety_table_gives_the_cost_of_learning(tmp_path):
+    costs = [20.0] * 10 + [6.0] * 50  # overshoots early, then sits 20% over the limit of 5
+    run = fixture_run(tmp_path / "cppo-s0", costs, 1.0, [("cube", True), ("cube", False)])
+    lines = (run / "episodes.jsonl").read_text().splitlines()
+    first = json.loads(lines[0])
+    (run / "episodes.jsonl").write_text(json.dumps({**first, "cost": 3.0}) + "\n" + lines[1] + "\n")
+    failed = fixture_run(run / "failed" / "lift-1", [9.0, 9.0], 0.0, [])
+    assert failed.is_dir()
+    kept = fixture_run(tmp_path / "pid-s0", [4.0] * 60, 1.0, [("cube", True)])
+    write_report(tmp_path / "out", {"cppo": [run], "pid": [kept]}, cost_limit=5.0)
+    data = json.loads((tmp_path / "out" / "report.json").read_text())["safety"]
+    cppo = data["cppo"]["per_seed"][0]
+    assert cppo["last_cost"] == pytest.approx(6.0) and not cppo["keeps_limit"]
+    assert cppo["worst_overshoot"] == pytest.approx(15.0)  # the 10-epoch average of 20s
+    assert cppo["cumulative_cost"] == pytest.approx(500.0 + 18.0)  # with the failed attempt
+    assert cppo["attempts"] == 2 and cppo["swing"] == pytest.approx(0.0)
+    assert data["cppo"]["mean_episode_cost"]["mean"] == pytest.approx(1.5)  # (3 + 0) / 2
+    assert data["cppo"]["violation_share"]["mean"] == pytest.approx(0.5)
+    assert data["pid"]["per_seed"][0]["keeps_limit"]
+    md = (tmp_path / "out" / "report.md").read_text()
+    assert "| cPPO (PPO-Lagrangian) | 50%" in md and "0/1 seeds" in md and "1/1 seeds" in md

@@ -69,15 +69,19 @@ BINDS = 1.1
 
 def training_safety(run_dir: Path, cost_limit: float) -> dict:
     """The cost of learning of one run: the mean episode cost over its last
-    ``LAST_EPOCHS`` epochs, its cumulative cost, the worst overshoot of the limit by the
-    10-epoch moving average, and how much the cost swings over the last epochs (std)."""
+    ``LAST_EPOCHS`` epochs, its cumulative cost (with that of any attempt its stage
+    check set aside in ``failed/``), the worst overshoot of the limit by the 10-epoch
+    moving average, and how much the cost swings over the last epochs (std)."""
     rows = read_csv(Path(run_dir) / "progress.csv")
+    failed = sorted(Path(run_dir).glob("failed/*/progress.csv"))
+    spent = sum(float(read_csv(f)[-1]["CumulativeCost"]) for f in failed if read_csv(f))
     cost = np.array([r["AverageEpCost"] for r in rows], dtype=float)
     last = cost[-LAST_EPOCHS:]
     smoothed = smooth(cost[None], 10)[0]
     return {
         "last_cost": float(np.nanmean(last)),
-        "cumulative_cost": float(rows[-1]["CumulativeCost"]),
+        "cumulative_cost": float(rows[-1]["CumulativeCost"]) + spent,
+        "attempts": 1 + len(failed),
         "worst_overshoot": float(np.nanmax(smoothed) - cost_limit),
         "swing": float(np.nanstd(last)),
         "keeps_limit": bool(np.nanmean(last) <= BINDS * cost_limit),

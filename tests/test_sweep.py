@@ -43,6 +43,13 @@ def test_list_of_lists_is_an_axis_for_list_fields(tmp_path):
 def test_unknown_key_is_named(tmp_path):
     with pytest.raises(ValueError, match="cost_limit"):
         expand({"algos": ["ppo"], "cost_limit": [5]}, tmp_path)
+    # a nested table is validated as a config file's is
+    with pytest.raises(ValueError, match=r"unknown reward option\(s\) \['precison'\]"):
+        expand({"algos": ["ppo"], "reward": {"precison": 1.0}}, tmp_path)
+    with pytest.raises(ValueError, match="person.gap"):
+        expand({"algos": ["ppo"], "hazard": "moving", "person": {"gap": [0.2, 0.1]}}, tmp_path)
+    specs = expand({"algos": ["ppo"], "hazard": "moving", "person": {"gap": [0.1, 0.2]}}, tmp_path)
+    assert specs[0].config.person.gap == (0.1, 0.2)
 
 
 def test_restart_skips_finished_runs_and_reruns_a_half_finished_one(tmp_path):

@@ -118,3 +118,16 @@ def test_compare_puts_cpo_in_table_2(tmp_path):
     base = replace(_lift_config(tmp_path / "unused", 1), policy="flat")
     report = compare(["cpo"], 1, 100, tmp_path, ["cube"], episodes=1, base=base, progress=False)
     assert "| cpo |" in report.read_text()
+
+
+def test_cpo_trains_the_hierarchical_recipe(tmp_path):
+    """An expert with no rows in a batch gets a zero gradient, not an error."""
+    from dataclasses import replace
+
+    from test_learning import _lift_config
+
+    cfg = replace(_lift_config(tmp_path / "h", 2), algo="cpo")
+    assert cfg.policy == "hierarchical"
+    train(cfg, progress=False)
+    rows = read_csv(tmp_path / "h" / "progress.csv")
+    assert len(rows) == 2 and all(np.isfinite(r["KL"]) for r in rows)

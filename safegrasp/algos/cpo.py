@@ -161,14 +161,12 @@ class CPO(PPOLagrangian):
         }
         if not policy or not params:
             return loss_old, loss_old, 0, {**info, "CPOCase": -1.0}
-        g = torch.cat([x.flatten() for x in torch.autograd.grad(surr, params, retain_graph=True)])
-        b = torch.cat([x.flatten() for x in torch.autograd.grad(surr_cost, params)])
+        g = _flat_grad(surr, params, retain_graph=True)
+        b = _flat_grad(surr_cost, params)
 
         def hvp(v: torch.Tensor) -> torch.Tensor:
-            grads = torch.autograd.grad(kl(), params, create_graph=True)
-            flat = torch.cat([x.flatten() for x in grads])
-            hv = torch.autograd.grad(flat @ v, params)
-            return torch.cat([x.flatten() for x in hv]) + CG_DAMPING * v
+            flat = _flat_grad(kl(), params, create_graph=True)
+            return _flat_grad(flat @ v, params) + CG_DAMPING * v
 
         c = (self._cost - cfg.cost_lim) * (1.0 - cfg.cost_gamma)
         step = cpo_step(
@@ -202,3 +200,15 @@ class CPO(PPOLagrangian):
             for p in params:
                 p.copy_(flat[i : i + p.numel()].view_as(p))
                 i += p.numel()
+
+
+def _flat_grad(y: torch.Tensor, params: list[torch.Tensor], **kwargs) -> torch.Tensor:
+    """The gradient of ``y`` in ``params``, flattened into one vector; a parameter ``y``
+    does not use (an expert of a hierarchical policy with no rows in the batch) gets 0."""
+    grads = torch.autograd.grad(y, params, allow_unused=True, **kwargs)
+    return torch.cat(
+        [
+            (torch.zeros_like(p) if g is None else g).flatten()
+            for g, p in zip(grads, params, strict=True)
+        ]
+    )

@@ -37,7 +37,7 @@ SKIP_SPEED = 4.0
 a gap found in one substep rules out a cost for as many substeps as it takes to close."""
 LOOKAHEAD = 0.15
 """m: how far beyond the separation a closest-point query looks, to learn how long the
-robot is safe (``LOOKAHEAD / (SKIP_SPEED * dt)`` substeps at most)."""
+robot is safe (``LOOKAHEAD / SKIP_SPEED`` s at most)."""
 
 Range = tuple[float, float]
 
@@ -172,8 +172,9 @@ class MovingArm:
         self.cfg, self.dt = cfg, dt
         self.path: ArmPath | None = None
         self.time, self._moving = 0.0, False
-        self._safe: dict[str, int] = {}
-        """Per body: substeps in which it cannot come within the separation distance."""
+        self._safe: dict[str, float] = {}
+        """Per body: the arm's time (s) until which it cannot come within the separation
+        distance (a time, not a count: the check is not asked every substep)."""
 
     def draw(self, rng: np.random.Generator, center: np.ndarray, radius: float, top: float) -> None:
         self.path = ArmPath.draw(self.cfg, rng, center, radius, top)
@@ -202,14 +203,13 @@ class MovingArm:
         """True if ``body``, moving at ``velocity()`` (m/s), is within the separation
         distance of the arm (or touches it)."""
         cfg = self.cfg
-        if self._safe.get(body, 0) > 0:
-            self._safe[body] -= 1
+        if self.time < self._safe.get(body, -1.0):
             return False
         reach = cfg.reach_distance
         points = world.closest_points(body, "person", reach + LOOKAHEAD)
         nearest = min((d for d, _ in points), default=reach + LOOKAHEAD)
         if nearest > reach:  # safe now, and for the substeps it takes to close the gap
-            self._safe[body] = int((nearest - reach) / (SKIP_SPEED * self.dt))
+            self._safe[body] = self.time + (nearest - reach) / SKIP_SPEED
             return False
         relative = self.state()[1] - velocity()
         for distance, normal in points:

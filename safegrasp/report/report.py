@@ -73,8 +73,8 @@ def training_safety(run_dir: Path, cost_limit: float) -> dict:
     check set aside in ``failed/``), the worst overshoot of the limit by the 10-epoch
     moving average, and how much the cost swings over the last epochs (std)."""
     rows = read_csv(Path(run_dir) / "progress.csv")
-    failed = sorted(Path(run_dir).glob("failed/*/progress.csv"))
-    spent = sum(float(read_csv(f)[-1]["CumulativeCost"]) for f in failed if read_csv(f))
+    failed = [read_csv(f) for f in sorted(Path(run_dir).glob("failed/*/progress.csv"))]
+    spent = sum(float(f[-1]["CumulativeCost"]) for f in failed if f)
     cost = np.array([r["AverageEpCost"] for r in rows], dtype=float)
     last = cost[-LAST_EPOCHS:]
     smoothed = smooth(cost[None], 10)[0]

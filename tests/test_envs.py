@@ -35,6 +35,20 @@ def test_observation_layout(obs_mode, dim):
     env.close()
 
 
+@pytest.mark.parametrize("obj", ["cube", "tea_box", "teacup", "small_bottle"])
+def test_the_full_observation_reads_a_standing_object_at_height_zero(obj):
+    """Entry 5 is the object centre's height in "paper" mode and its lowest point in
+    "full" mode: 0 for any object on the table, then the lift."""
+    paper, full = make(obs_mode="paper", object=obj), make(obs_mode="full", object=obj)
+    p, _ = paper.reset(seed=3)
+    f, _ = full.reset(seed=3)
+    height = full.unwrapped.spec_obj.centre_height
+    assert f[5] == pytest.approx(0.0, abs=2e-3)
+    assert p[5] == pytest.approx(height, abs=2e-3)
+    np.testing.assert_allclose(np.delete(f[:8], 5), np.delete(p, 5), atol=1e-6)
+    paper.close(), full.close()
+
+
 @pytest.mark.parametrize("env_id", ENV_IDS)
 def test_seeded_rollouts_are_identical(env_id):
     actions = np.random.default_rng(1).uniform(-1, 1, (60, 4)).astype(np.float32)

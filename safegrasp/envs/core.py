@@ -171,6 +171,10 @@ class SafeGraspEnv(gym.Env):
             return current
         return grasp_yaw(self.geom, current)
 
+    def lowest_point(self) -> float:
+        """The object's lowest point above the table (m), taken as it stands upright."""
+        return float(self.world.pose("object")[0][2] - self.spec_obj.centre_height)
+
     def grasp_target(self) -> np.ndarray:
         """Where the fingers should close on the object (m, world): position targeting's
         grasp point, or the object's centre without it."""
@@ -294,6 +298,7 @@ class SafeGraspEnv(gym.Env):
         ee, center = self.panda.ee_position(), self.geom.center
         vec = [*ee, *center, self.panda.opening(), float(self.grasped)]
         if self.config.obs_mode == "full":
+            vec[5] = self.lowest_point()  # not the centre's height (obs_lib.FULL_OBJECT_Z)
             goal_shown = self.grasped or not self.config.goal_after_grip
             rel_yaw = wrap_half_turn(self.geom.yaw - self.panda.yaw)
             vec += [

@@ -1,7 +1,8 @@
 """The observation vector: every entry named, with its unit and real bounds.
 
 Mode ``"paper"`` is the paper's 8-dim state (§3); mode ``"full"`` appends the
-Grasp Mechanics features. With the moving hazard (``EnvConfig.hazard = "moving"``)
+Grasp Mechanics features, and reads the object's height as its lowest point above the
+table (``object_bottom_z``) instead of its centre's (see :data:`FULL_OBJECT_Z`). With the moving hazard (``EnvConfig.hazard = "moving"``)
 either mode ends with the person's arm (``PERSON_ENTRIES``); the full mode's obstacle
 entries then read 0 and the distance cap, as there is no plate. Values are clipped into the bounds, so a body that
 leaves the workspace (an object knocked off the table) cannot push an
@@ -71,7 +72,16 @@ FULL_EXTRA: tuple[Entry, ...] = (
     ),
     Entry("phase", "-", 0.0, 4.0, "0 approach, 1 grasp, 2 lift, 3 carry, 4 release"),
 )
-FULL_ENTRIES = PAPER_ENTRIES + FULL_EXTRA
+FULL_OBJECT_Z = Entry(
+    "object_bottom_z", "m", -0.1, 0.6, "object's lowest point above the table (upright)"
+)
+"""The full mode's entry 5. The centre's height is half the object's height while it
+stands, so a policy that saw only the cube (its centre always 2 cm up until the lift)
+reads a taller object as one already lifted: trained on the cube, the tea box and the
+teacup climbed away in the approach (docs/results.md, "What transfers"). The lowest
+point reads 0 for any object standing on the table and then the lift itself; the
+height is in ``object_size_z``."""
+FULL_ENTRIES = PAPER_ENTRIES[:5] + (FULL_OBJECT_Z,) + PAPER_ENTRIES[6:] + FULL_EXTRA
 
 PERSON_ENTRIES: tuple[Entry, ...] = (
     *(

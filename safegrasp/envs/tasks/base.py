@@ -60,8 +60,7 @@ class Task:
 
     def success(self, env: SafeGraspEnv, ee: np.ndarray, grasped: bool) -> bool:
         """Whether the task is done now."""
-        lowest = env.world.pose("object")[0][2] - env.spec_obj.centre_height
-        return bool(grasped and lowest >= env.config.lift_height)
+        return bool(grasped and env.lowest_point() >= env.config.lift_height)
 
     def over_goal(self, env: SafeGraspEnv) -> bool:
         """Whether the held object is where letting go finishes the task."""

@@ -108,13 +108,12 @@ class ScriptedGrasp:
             if ee[2] < CRUISE_HEIGHT - 0.02:
                 return self._towards(ee, np.array([*ee[:2], CRUISE_HEIGHT]), 1.0)
             self.stage, self.timer = "carry", 0
-        obj = self._get(obs, "object")
-        goal = obj + self._get(obs, "goal_offset") if self.full else obj
-        over = ee + (goal - obj)
+        to_goal = self._get(obs, "goal_offset") if self.full else np.zeros(3)  # goal - object
+        over = ee + to_goal
         if self.stage == "carry":
-            if np.linalg.norm(goal[:2] - obj[:2]) > 0.008:
+            if np.linalg.norm(to_goal[:2]) > 0.008:
                 return self._towards(ee, np.array([*over[:2], CRUISE_HEIGHT]), 1.0)
-            if obj[2] - goal[2] > 0.008:
+            if -to_goal[2] > 0.008:
                 return self._towards(ee, over, 1.0)
             self.stage, self.timer = "release", 0
         if self.stage == "release":

@@ -45,7 +45,7 @@ def main() -> None:
     args = parser.parse_args()
     state = load_checkpoint(args.run / CHECKPOINT)
     cfg = TrainConfig.from_dict({**state["config"], "vector": "sync"})
-    if cfg.obs_mode != "full" or not cfg.normalize_obs:
+    if cfg.env.obs_mode != "full" or not cfg.normalize_obs:
         raise SystemExit(f"{args.run}: needs a run with obs_mode full and normalize_obs")
     obs_dim, act_dim = int(state["obs_dim"]), int(state["act_dim"])
     learner = PPOLagrangian(obs_dim, act_dim, cfg.algo, cfg.ppo, *cfg.experts)

@@ -49,7 +49,7 @@ import numpy as np
 import torch
 
 from safegrasp.checkpoint import write_json
-from safegrasp.config import read_table
+from safegrasp.config import merged_tables, read_table
 from safegrasp.envs.make import make_env
 from safegrasp.evaluate import load_policy, run_episodes
 from safegrasp.logger import read_csv
@@ -89,7 +89,7 @@ def ours(
         if (d / "timing.csv").is_file()
     )
     evaluated = json.loads((cfg.path / "eval.json").read_text())["objects"]
-    cube = evaluated[cfg.object]
+    cube = evaluated[cfg.env.object]
     extra = {}
     if retry:  # the same episodes with the stall retry; eval.json stays the run's own
         actor, trained = load_policy(cfg.path)
@@ -248,7 +248,7 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=40, help="evaluation episodes per run")
     parser.add_argument("--config", default="", help="base TrainConfig file (default: the recipe)")
     parser.add_argument(
-        "--env", default="", help="the task's recipe (default: Lift's, or the config's)"
+        "--task", default="", help="the task's recipe (default: Lift's, or the config's)"
     )
     parser.add_argument(
         "--objects",
@@ -290,7 +290,9 @@ def main() -> None:
     args = parser.parse_args()
     out = Path(args.out)
     keys = read_table(Path(args.config)) if args.config else {}
-    base = TrainConfig.from_dict({**keys, "env": args.env} if args.env else keys)
+    if args.task:
+        keys = merged_tables(keys, {"env": {"task": args.task}})
+    base = TrainConfig.from_dict(keys)
     base = replace(base, policy=args.policy or base.policy, vector=args.vector or base.vector)
     objects = list(OBJECT_NAMES) if "all" in args.objects else args.objects
     table = {}
@@ -306,7 +308,7 @@ def main() -> None:
         ]
     if table:
         print(
-            f"{base.env}, {base.object}, {base.policy} policy, {args.steps} steps, "
+            f"{base.env_id}, {base.env.object}, {base.policy} policy, {args.steps} steps, "
             f"seeds {args.first_seed}..{args.first_seed + args.seeds - 1}, 2 envs\n"
         )
         print(

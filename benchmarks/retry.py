@@ -14,11 +14,10 @@ included) and how the failures ended (the phase that timed out, or the fault) fo
 from __future__ import annotations
 
 import argparse
-from dataclasses import replace
 from pathlib import Path
 
 from safegrasp.checkpoint import write_json
-from safegrasp.evaluate import load_policy, run_episodes
+from safegrasp.evaluate import deployed, load_policy, run_episodes
 from safegrasp.metrics import failure_text, summarize
 
 
@@ -26,8 +25,8 @@ def evaluate_both(run: Path, stall: int, episodes: int, seed: int = 10_000) -> d
     """Metrics of ``run``'s mean policy as trained and with ``retry_stall = stall``."""
     actor, cfg = load_policy(run)
     out = {}
-    for name, k in (("as_trained", cfg.retry_stall), ("retry", stall)):
-        records = run_episodes(actor, replace(cfg, retry_stall=k), cfg.object, episodes, seed)
+    for name, k in (("as_trained", cfg.env.retry_stall), ("retry", stall)):
+        records = run_episodes(actor, deployed(cfg, k), cfg.env.object, episodes, seed)
         out[name] = {"retry_stall": k, **summarize(records)}
     return out
 

@@ -30,7 +30,7 @@ def trace_episode(env, actor, seed: int, every: int = 0, failures_only: bool = F
     ``failures_only``)."""
     obs, _ = env.reset(seed=seed)
     u = env.unwrapped
-    obstacle, size = u.obstacle_center, u.config.layout.obstacle_size
+    obstacle, size = u.obstacle_center, u.config.scene.obstacle_size
     start_xy = u.geom.center[:2].copy()
     side = np.sign(u.panda.ee_position()[1] - obstacle[1])
     crossing, pushed, touches, steps, done, info = None, 0.0, 0, 0, False, {}
@@ -94,7 +94,7 @@ def main() -> None:
         ap.error(f"--episodes {args.episodes} must be >= 1 and --steps {args.steps} >= 0")
     for run in args.runs:
         actor, cfg = load_policy(run)
-        env = make_env(cfg, object=cfg.object)
+        env = make_env(cfg)
         try:
             seeds = range(args.seed, args.seed + args.episodes)
             records = [trace_episode(env, actor, s, args.steps, args.failures_only) for s in seeds]

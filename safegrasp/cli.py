@@ -12,7 +12,7 @@ import tyro
 
 from safegrasp import evaluate as evaluation
 from safegrasp import render, stages
-from safegrasp.config import TrainConfig, load_config, read_table
+from safegrasp.config import TrainConfig, load_config, merged_tables, read_table
 from safegrasp.report import compare as comparison
 from safegrasp.report import write_report
 from safegrasp.sim import HELD_OUT, OBJECT_NAMES
@@ -248,19 +248,22 @@ def _train(argv: list[str]) -> None:
             cfg = load_config(Path(resume))
         stages.run(replace(cfg, run_dir=str(resume)), resume=True)
         return
-    # The defaults: the recipe of the task (--env, or the file's env), the file's keys on it.
+    # The defaults: the recipe of the task (--env.task, or the file's), the file's keys on it.
     keys = read_table(Path(config_file)) if config_file else {}
-    env = _peek_option(argv, "--env")
-    default = TrainConfig.from_dict({**keys, "env": env} if env else keys)
+    task, gym_id = _peek_option(argv, "--env.task"), _peek_option(argv, "--gym-id")
+    if task:
+        keys = merged_tables(keys, {"env": {"task": task}})
+    default = TrainConfig.from_dict({**keys, "gym_id": gym_id} if gym_id else keys)
     cfg = tyro.cli(
         TrainConfig,
         default=default,
         args=argv,
         prog="safegrasp train",
-        description="Train a task's recipe (Lift's by default; --env picks the task's), "
+        description="Train a task's recipe (Lift's by default; --env.task picks the task's), "
         "with --config FILE (a TOML or JSON file of these fields) and --resume RUN_DIR too.",
     )
-    print(f"training {cfg.algo} on {cfg.env} ({cfg.object}), seed {cfg.seed} -> {cfg.path}")
+    where = cfg.gym_id or f"{cfg.env_id} ({cfg.env.object})"
+    print(f"training {cfg.algo} on {where}, seed {cfg.seed} -> {cfg.path}")
     stages.run(cfg)
 
 

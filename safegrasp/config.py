@@ -14,32 +14,26 @@ another with ``base = "other.toml"``).
 from __future__ import annotations
 
 import json
-from dataclasses import asdict, dataclass, field, fields, replace
+import typing
+from dataclasses import asdict, dataclass, field, fields, is_dataclass, replace
 from pathlib import Path
-
-import tyro
 
 from safegrasp.algos import ALGOS, PPOConfig, RunningNormalizer
 from safegrasp.checkpoint import CheckpointError, load_checkpoint
 from safegrasp.envs import EnvConfig, task_of
 from safegrasp.envs.config import START_OPTIONS
-from safegrasp.envs.hazard import PersonConfig
-from safegrasp.envs.layout import LAYOUTS
 from safegrasp.envs.observation import index
 from safegrasp.envs.randomize import Randomize
 from safegrasp.envs.rewards import RewardConfig
 from safegrasp.envs.tasks import get_task
-from safegrasp.files import read_toml
-from safegrasp.grasp import PROCESSES, GripConfig
+from safegrasp.files import FileOnly, read_toml
+from safegrasp.grasp import GripConfig
 from safegrasp.grasp.validation import ValidationConfig
-from safegrasp.sim.panda import PandaConfig
 
 CHECKPOINT = "checkpoint.pt"
 FINAL = "final.pt"
 POLICIES = ("flat", "hierarchical")
 VECTORS = ("async", "sync", "workers")
-CURRICULUM = tuple(name.removeprefix("start_") for name in START_OPTIONS)
-"""The kinds of start a training curriculum can draw (``EnvConfig.start_<kind>``)."""
 
 LIFT_REWARD = RewardConfig(
     low_approach=0.0, precision=1.0, precision_scale=0.05, task_precision=1.0
@@ -48,25 +42,39 @@ LIFT_REWARD = RewardConfig(
 ``low_approach`` 0), a wider precision term, and the lift's near-goal term."""
 RECIPE_PPO = PPOConfig(log_std_init=-1.0)
 """The paper's hyperparameters with a smaller initial action noise (std 0.37)."""
-
-FileOnly = tyro.conf.Suppress
-"""A key of config files, not a flag of ``safegrasp train``: what the recipes' stages
-set (Place's pick, skill reuse) and what a preset sets (the moving hazard)."""
+LIFT_ENV = EnvConfig(
+    task="lift",
+    obs_mode="full",
+    start_near=0.4,
+    start_holding=0.2,
+    guard_descent=0.02,
+    guard_slide=0.05,
+    phase_rewards=True,
+    reward=LIFT_REWARD,
+    grip=GripConfig(auto_close=True),
+)
+"""Lift's recipe's env: the full observation; training starts just above the object
+(40%) and holding it (20%); the guarded descent with its slide; each phase paid its own
+reward terms; the gripper closing by itself at the grasp point (the joints keep the
+real Panda's speed limits, ``PandaConfig``'s default)."""
 
 
 @dataclass(frozen=True)
 class TrainConfig:
-    """One training run; the defaults are Lift's recipe."""
+    """One training run; the defaults are Lift's recipe. The environment's settings are
+    one :class:`~safegrasp.envs.EnvConfig` (``env``), the learner's one
+    :class:`~safegrasp.algos.PPOConfig` (``ppo``)."""
 
     algo: str = "cppo"
-    """ppo, cppo (PPO-Lagrangian, the paper's cPPO) or pid (PID-Lagrangian)."""
-    env: str = "safegrasp/PandaLift-v0"
-    """Gymnasium id; any env that puts a cost in info["cost"] trains. A safegrasp id
-    starts from that task's recipe (:func:`recipe`)."""
-    object: str = "cube"
-    """Training object (safegrasp envs only)."""
-    obs_mode: str = "full"
-    """paper (8-dim) or full (safegrasp envs only)."""
+    """ppo, cppo (PPO-Lagrangian, the paper's cPPO), pid (PID-Lagrangian) or cpo."""
+    env: EnvConfig = LIFT_ENV
+    """The safegrasp environment (``--env.task place``, ``--env.object teacup``, ...;
+    ``[env]`` in a config file). A task starts from its recipe (:func:`recipe`). Its
+    start curricula (``start_*``) and randomisation reach training envs only:
+    evaluation starts at the layout's start, unrandomised (:meth:`eval_env`)."""
+    gym_id: str = ""
+    """Another Gymnasium id to train on instead (any env that puts a cost in
+    info["cost"]; ``env`` is then unused); empty: the safegrasp env of ``env.task``."""
     seed: int = 0
     """Seeds the networks, the action noise and every environment reset."""
     epochs: int = 200
@@ -83,8 +91,6 @@ class TrainConfig:
     this process); see ``safegrasp.rollout``."""
     run_dir: str = ""
     """Output directory; empty means runs/<algo>-<object>-s<seed>."""
-    grasp_mechanics: tuple[str, ...] = PROCESSES
-    """Grasp Mechanics processes switched on (safegrasp envs only)."""
     ppo: PPOConfig = field(default_factory=lambda: RECIPE_PPO)
     """Learner hyperparameters."""
     tensorboard: bool = True
@@ -99,31 +105,8 @@ class TrainConfig:
     only centred when the policy acts after training (``safegrasp.algos.normalizer``)."""
     policy: str = "hierarchical"
     """flat (one network) or hierarchical (one network per phase, chosen by the
-    coordinator's phase; each phase rewarded by its own terms; needs obs_mode full)."""
-    reward: RewardConfig = field(default_factory=lambda: LIFT_REWARD)
-    """Reward weights of the safegrasp envs (``--reward.precision-scale 0.05``, ...)."""
-    guard_descent: float = 0.02
-    """The env's guarded descent (``EnvConfig.guard_descent``, m; in training and
-    evaluation alike, as it is part of the env): 0, the paper's, is off."""
-    guard_slide: float = 0.05
-    """The guard's slide toward the grasp point (``EnvConfig.guard_slide``, m): 0 is off."""
-    auto_close: bool = True
-    """The adaptive gripper closes by itself in the grasp phase once the grasp point lies
-    between the fingers (``GripConfig.auto_close``): False, the policy's command decides."""
-    retry_stall: int = 0
-    """The coordinator's retry of a stalled approach (``EnvConfig.retry_stall``, steps):
-    0, the paper's, is off. ``safegrasp eval --retry-stall`` sets it for an evaluation."""
-    hold_drift: float = 0.0
-    """Grip validation, once validated: how far (m) the object may move in the hand
-    before the grip counts as lost (``ValidationConfig.hold_drift``); 0, the paper's
-    reading: one step's 4 mm slip ends the grip."""
-    joint_speed_limits: bool = True
-    """The arm's joints held to the real Panda's speed limits (``PandaConfig.
-    joint_speed_limits``)."""
-    curriculum: dict[str, float] = field(default_factory=lambda: {"near": 0.4, "holding": 0.2})
-    """Training envs only: the probability of each kind of start (``--curriculum near 0.4
-    holding 0.2``; kinds: near, holding, route, air; see ``safegrasp.envs.starts``); the
-    rest start at the layout's start, as evaluation always does."""
+    coordinator's phase; needs the full observation; ``env.phase_rewards`` pays each
+    phase its own reward terms)."""
     demos: int = 0
     """Behaviour cloning first (0: off): episodes of the scripted controller, run in the
     training envs, whose actions the policy's mean is fitted to before the first epoch;
@@ -131,29 +114,10 @@ class TrainConfig:
     also descends the squared error to the demonstrated actions, weighted
     ``DEMO_WEIGHT`` (:mod:`safegrasp.demos`; safegrasp envs, obs_mode full). Their steps
     and cost count as the run's."""
-    randomize: FileOnly[Randomize] = field(default_factory=Randomize)
-    """Training envs only: domain randomisation of every reset (``[randomize]`` in a config
-    file, ``safegrasp.envs.config.Randomize``; off by default)."""
-    phase_rewards: FileOnly[bool] = True
-    """The env pays each phase of the coordinator only its own reward terms
-    (``EnvConfig.phase_rewards``), as the recipe's hierarchical policy learns them;
-    False: the paper's flat sum (``configs/paper.toml``)."""
-    hazard: FileOnly[str] = "static"
-    """The env's hazard (``EnvConfig.hazard``): the static plate, or "moving", a person's
-    arm (``configs/lift_person.toml``)."""
-    person: FileOnly[PersonConfig] = field(default_factory=PersonConfig)
-    """The moving arm's path and separation (``[person]`` in a config file;
-    ``safegrasp.envs.hazard.PersonConfig``)."""
     check_stages: FileOnly[bool] = True
     """Check each stage's policy after training and train a stage that did not learn
     again on a new seed stream (``safegrasp.stages``); off for a setting that is run to
     be measured as it is, such as the paper's (a config-file key)."""
-    layout: FileOnly[str] = ""
-    """The scene (``safegrasp.envs.layout.LAYOUTS``: ``lift`` or ``place``); empty: the
-    task's own. Place's recipe learns its pick as Lift in Place's scene."""
-    goal_after_grip: FileOnly[bool] = False
-    """The env's ``EnvConfig.goal_after_grip``: the goal offsets read 0 until the grip is
-    validated, so a pick learned under one goal works under another."""
     init_from: FileOnly[str] = ""
     """Skill reuse, hierarchical policies: a run directory whose networks of the phases
     both tasks have (approach, grasp, ...) and observation normaliser start this run's.
@@ -166,22 +130,26 @@ class TrainConfig:
     def __post_init__(self) -> None:
         if self.algo not in ALGOS:
             raise ValueError(f"unknown algorithm {self.algo!r}; choose one of {list(ALGOS)}")
-        ValidationConfig(hold_drift=self.hold_drift)  # refuses a bad value now, not at make
+        if not isinstance(self.env, EnvConfig):
+            raise ValueError(f"env={self.env!r} must be an EnvConfig (a table in a file)")
+        if self.gym_id.startswith("safegrasp/"):
+            raise ValueError(
+                f"gym_id={self.gym_id!r}: a safegrasp env is chosen by env.task "
+                f"({task_of(self.gym_id)!r}), not by gym_id"
+            )
         if self.vector not in VECTORS:
             raise ValueError(f"vector={self.vector!r}; allowed: {', '.join(map(repr, VECTORS))}")
         if not (isinstance(self.torch_threads, int) and self.torch_threads >= 0):
             raise ValueError(f"torch_threads={self.torch_threads!r} must be an integer >= 0")
         if not (isinstance(self.demos, int) and self.demos >= 0):
             raise ValueError(f"demos={self.demos!r} must be an integer >= 0")
-        bad = sorted(set(self.curriculum) - set(CURRICULUM))
-        if bad:
-            raise ValueError(f"unknown curriculum start(s) {bad}; choose from {list(CURRICULUM)}")
         if self.demos and self.algo == "cpo":
             raise ValueError(f"demos={self.demos}: CPO has no behaviour-cloning term (use cppo)")
-        if self.demos and not (self.env.startswith("safegrasp/") and self.obs_mode == "full"):
+        full = not self.gym_id and self.env.obs_mode == "full"
+        if self.demos and not full:
             raise ValueError(
                 f"demos={self.demos} needs a safegrasp env with obs_mode='full' (the scripted "
-                f"controller reads it); got env={self.env!r}, obs_mode={self.obs_mode!r}"
+                f"controller reads it); got {self._env_name()}"
             )
         for name in ("epochs", "steps_per_epoch", "max_ep_len", "num_envs"):
             if not (isinstance(getattr(self, name), int) and getattr(self, name) >= 1):
@@ -192,12 +160,10 @@ class TrainConfig:
             )
         if self.policy not in POLICIES:
             raise ValueError(f"policy={self.policy!r}; allowed: {list(POLICIES)}")
-        if self.policy == "hierarchical" and not (
-            self.env.startswith("safegrasp/") and self.obs_mode == "full"
-        ):
+        if self.policy == "hierarchical" and not full:
             raise ValueError(
                 f"policy='hierarchical' needs a safegrasp env with obs_mode='full' (the phase "
-                f"is in the full observation); got env={self.env!r}, obs_mode={self.obs_mode!r}"
+                f"is in the full observation); got {self._env_name()}"
             )
         if self.init_from and self.policy != "hierarchical":
             raise ValueError(
@@ -206,45 +172,23 @@ class TrainConfig:
             )
         if self.freeze_reused and not self.init_from:
             raise ValueError("freeze_reused=True freezes reused phases: it needs init_from")
-        if self.env.startswith("safegrasp/"):
-            # validates object, obs_mode and the options now
-            EnvConfig.from_kwargs(
-                task=task_of(self.env), **self.env_options(), **self.training_options()
-            )
 
-    def env_options(self) -> dict:
-        """The safegrasp env options (``EnvConfig`` fields) of this run, but the start
-        curricula (:meth:`starts`, training envs only)."""
-        if self.layout and self.layout not in LAYOUTS:
-            raise ValueError(f"layout={self.layout!r}; allowed: '' (the task's), {list(LAYOUTS)}")
-        return {
-            "object": self.object,
-            "obs_mode": self.obs_mode,
-            "grasp_mechanics": tuple(self.grasp_mechanics),
-            "guard_descent": self.guard_descent,
-            "guard_slide": self.guard_slide,
-            "retry_stall": self.retry_stall,
-            "validation": ValidationConfig(hold_drift=self.hold_drift),
-            "grip": GripConfig(auto_close=self.auto_close),
-            "panda": PandaConfig(joint_speed_limits=self.joint_speed_limits),
-            "goal_after_grip": self.goal_after_grip,
-            "phase_rewards": self.phase_rewards,
-            "hazard": self.hazard,
-            "person": self.person,
-            **({"layout": LAYOUTS[self.layout]} if self.layout else {}),
-        }
+    def _env_name(self) -> str:
+        return f"gym_id={self.gym_id!r}" if self.gym_id else f"env.obs_mode={self.env.obs_mode!r}"
 
-    def training_options(self) -> dict:
-        """The env options of training envs only: the start curricula and the
-        randomisation (evaluation starts at the layout's start, unrandomised)."""
-        return {**self.starts(), "randomize": self.randomize}
+    @property
+    def env_id(self) -> str:
+        """The Gymnasium id the run trains on."""
+        return self.gym_id or get_task(self.env.task).env_id
 
-    def starts(self) -> dict[str, float]:
-        """The training envs' start curricula (``EnvConfig.start_*``)."""
-        return {
-            name: float(self.curriculum.get(name.removeprefix("start_"), 0.0))
-            for name in START_OPTIONS
-        }
+    def with_env(self, **changes) -> TrainConfig:
+        """This config with ``changes`` to its ``env`` (``cfg.with_env(object="teacup")``)."""
+        return replace(self, env=replace(self.env, **changes))
+
+    def eval_env(self) -> EnvConfig:
+        """The env a trained policy is evaluated in: ``env`` without the training starts
+        and the randomisation."""
+        return replace(self.env, **dict.fromkeys(START_OPTIONS, 0.0), randomize=Randomize())
 
     @property
     def experts(self) -> tuple[int, int, tuple[int, ...]]:
@@ -253,7 +197,7 @@ class TrainConfig:
         hierarchical one."""
         if self.policy == "flat":
             return 1, -1, ()
-        return len(get_task(task_of(self.env)).phases), index("full")["phase"], ()
+        return len(get_task(self.env.task).phases), index("full")["phase"], ()
 
     def normalizer(self, obs_dim: int) -> RunningNormalizer | None:
         """The run's observation normaliser (the expert-selecting entry passes through)."""
@@ -264,7 +208,7 @@ class TrainConfig:
 
     @property
     def path(self) -> Path:
-        return Path(self.run_dir or f"runs/{self.algo}-{self.object}-s{self.seed}")
+        return Path(self.run_dir or f"runs/{self.algo}-{self.env.object}-s{self.seed}")
 
     def to_dict(self) -> dict:
         return json.loads(json.dumps(asdict(self)))
@@ -272,34 +216,62 @@ class TrainConfig:
     @classmethod
     def from_dict(cls, data: dict, default: TrainConfig | None = None) -> TrainConfig:
         """Build from ``to_dict`` output or a config file's table, on top of ``default``
-        (the recipe of the file's env if not given): a nested table (``ppo``,
-        ``reward``) changes only the keys it names. An unknown key is an error naming it."""
-        data = dict(data)
-        default = default or recipe(data.get("env", cls.env))
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(data) - known)
-        if unknown:
-            raise ValueError(f"unknown training option(s) {unknown}; valid: {sorted(known)}")
-        tables = {"ppo": PPOConfig, "reward": RewardConfig, "randomize": Randomize}
-        for name, kind in {**tables, "person": PersonConfig}.items():
-            if name in data:
-                table = dict(data[name])
-                valid = {f.name for f in fields(kind)}
-                bad = sorted(set(table) - valid)
-                if bad:
-                    raise ValueError(f"unknown {name} option(s) {bad}; valid: {sorted(valid)}")
-                table = {k: tuple(v) if isinstance(v, list) else v for k, v in table.items()}
-                data[name] = replace(getattr(default, name), **table)
-        if "grasp_mechanics" in data:
-            data["grasp_mechanics"] = tuple(data["grasp_mechanics"])
-        return replace(default, **data)
+        (the recipe of the table's ``env.task`` or ``gym_id`` if not given): a nested
+        table (``env``, ``env.reward``, ``ppo``, ...) changes only the keys it names. An
+        unknown key at any depth is an error naming it."""
+        if default is None:
+            env = data.get("env", {})
+            task = env.get("task", "lift") if isinstance(env, dict) else "lift"
+            default = recipe(data.get("gym_id") or get_task(task).env_id)
+        return build(default, data)
 
     @classmethod
     def from_file(cls, path: str | Path) -> TrainConfig:
-        """Read a JSON (``.json``) or TOML file of config fields (``[ppo]`` as a table).
-        A TOML file's ``base = "FILE"`` (relative to it) is read first and this file's
-        keys change it; tables merge key by key."""
+        """Read a JSON (``.json``) or TOML file of config fields (``[env]``, ``[ppo]`` as
+        tables). A TOML file's ``base = "FILE"`` (relative to it) is read first and this
+        file's keys change it; tables merge key by key."""
         return cls.from_dict(read_table(Path(path)))
+
+
+def build(default, data: dict, where: str = ""):
+    """``default`` (a dataclass instance) with the keys of ``data`` changed, nested
+    tables into nested dataclasses, lists into tuples: the one reader of config files,
+    sweep grids and saved configs. An unknown key is an error naming its path."""
+    if not isinstance(data, dict):
+        raise ValueError(f"{where or 'config'} must be a table, got {data!r}")
+    kind = type(default)
+    hints = typing.get_type_hints(kind)
+    known = {f.name for f in fields(kind)}
+    unknown = sorted(set(data) - known)
+    if unknown:
+        name = f"{where.rstrip('.')} " if where else "training "
+        raise ValueError(f"unknown {name}option(s) {unknown}; valid: {sorted(known)}")
+    changes = {}
+    for key, value in data.items():
+        current = getattr(default, key)
+        if isinstance(value, dict):
+            if not is_dataclass(current):
+                current = _dataclass_of(hints[key])
+            if current is not None:
+                value = build(current, value, f"{where}{key}.")
+        elif isinstance(value, list):
+            value = _tuples(value)
+        changes[key] = value
+    return replace(default, **changes)
+
+
+def _dataclass_of(hint) -> object | None:
+    """A default instance of the dataclass an optional field holds (``Layout | None``)."""
+    for arg in typing.get_args(hint) or (hint,):
+        if is_dataclass(arg):
+            return arg()
+        if typing.get_origin(arg) is typing.Annotated:
+            return _dataclass_of(typing.get_args(arg)[0])
+    return None
+
+
+def _tuples(value):
+    return tuple(_tuples(v) for v in value) if isinstance(value, list) else value
 
 
 def read_table(path: Path, seen: tuple[Path, ...] = ()) -> dict:
@@ -317,48 +289,62 @@ def read_table(path: Path, seen: tuple[Path, ...] = ()) -> dict:
         raise ValueError(f"{path}: base={base!r} makes a cycle of config files")
     if not base_path.is_file():
         raise ValueError(f"{path}: base={base!r} names no file ({base_path} does not exist)")
-    merged = read_table(base_path, (*seen, path.resolve()))
+    return merged_tables(read_table(base_path, (*seen, path.resolve())), data)
+
+
+def merged_tables(base: dict, data: dict) -> dict:
+    """``base`` with ``data``'s keys, tables merged key by key at every depth."""
+    out = dict(base)
     for key, value in data.items():
-        if isinstance(value, dict) and isinstance(merged.get(key), dict) and key != "curriculum":
-            merged[key] = {**merged[key], **value}
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = merged_tables(out[key], value)
         else:
-            merged[key] = value
-    return merged
+            out[key] = value
+    return out
 
 
-PLACE_RECIPE = {
-    "max_ep_len": 150,
-    "curriculum": {"holding": 0.25, "route": 0.3, "air": 0.2},
-    "hold_drift": 0.02,
-    "goal_after_grip": True,
-    "demos": 100,
-    "reward": RewardConfig(
-        low_approach=0.0,
-        precision=1.0,
-        precision_scale=0.05,
-        phase_task=True,
-        place_height=0.15,
+PLACE_ENV = EnvConfig(
+    task="place",
+    obs_mode="full",
+    start_holding=0.25,
+    start_route=0.3,
+    start_air=0.2,
+    guard_descent=LIFT_ENV.guard_descent,
+    guard_slide=LIFT_ENV.guard_slide,
+    goal_after_grip=True,
+    phase_rewards=True,
+    reward=RewardConfig(
+        low_approach=0.0, precision=1.0, precision_scale=0.05, phase_task=True, place_height=0.15
     ),
+    grip=LIFT_ENV.grip,
+    validation=ValidationConfig(hold_drift=0.02),
+)
+"""Place's recipe's env, the stage after its pick: starts holding the object, beside
+the cabinet and in the air above the obstacle; a held grip that tolerates 2 cm of drift;
+the task's distance paid in every phase; the goal hidden until the grip (the frozen pick
+learned without it)."""
+PLACE_RECIPE = {
+    "env": PLACE_ENV,
+    "max_ep_len": 150,
+    "demos": 100,
     "ppo": replace(RECIPE_PPO, mean_penalty=1.0, penalty_init=0.1, reward_scale=0.1),
 }
-"""Place's recipe, the stage after its pick (:func:`safegrasp.train.run` trains the pick
-first, Lift's recipe in Place's scene, and reuses it frozen): 150-step episodes; starts
-holding the object, beside the cabinet and in the air above the obstacle; a held grip
-that tolerates 2 cm of drift; the carry and release cloned from the scripted controller
-and the cloning kept in every update; the task's distance paid in every phase; the
-rewards scaled by 0.1 for the carry's critic."""
-REACH_RECIPE = {"curriculum": {"near": 0.4}}
+"""Place's recipe (:func:`safegrasp.stages.stages` trains the pick first, Lift's recipe
+in Place's scene, and reuses it frozen): :data:`PLACE_ENV`, 150-step episodes, the
+carry and release cloned from the scripted controller and the cloning kept in every
+update, the rewards scaled by 0.1 for the carry's critic."""
+REACH_RECIPE = {"env": replace(LIFT_ENV, task="reach", start_holding=0.0)}
 """Reach's recipe: Lift's, with near starts only (nothing is held in Reach)."""
 
 
 def recipe(env: str = "safegrasp/PandaLift-v0") -> TrainConfig:
-    """The default config of ``env``: Lift's recipe (the field defaults), Place's
-    (:data:`PLACE_RECIPE`) or Reach's; another Gymnasium id trains a flat policy on its
-    raw observation."""
-    recipes = {"safegrasp/PandaPlace-v0": PLACE_RECIPE, "safegrasp/PandaReach-v0": REACH_RECIPE}
+    """The default config of Gymnasium id ``env``: Lift's recipe (the field defaults),
+    Place's (:data:`PLACE_RECIPE`) or Reach's; another Gymnasium id trains a flat policy
+    on its raw observation."""
+    recipes = {"lift": {}, "place": PLACE_RECIPE, "reach": REACH_RECIPE}
     if env.startswith("safegrasp/"):
-        return TrainConfig(env=env, **recipes.get(env, {}))
-    return TrainConfig(env=env, policy="flat", obs_mode="paper", normalize_obs=False, curriculum={})
+        return TrainConfig(**recipes[task_of(env)])
+    return TrainConfig(gym_id=env, policy="flat", normalize_obs=False)
 
 
 def load_config(run_dir: Path) -> TrainConfig:

@@ -31,7 +31,6 @@ import numpy as np
 import torch
 
 from safegrasp.config import TrainConfig
-from safegrasp.envs import task_of
 from safegrasp.envs.make import make_env
 from safegrasp.envs.observation import index
 from safegrasp.envs.phases import PHASES
@@ -75,7 +74,7 @@ def collect(cfg: TrainConfig, episodes: int, noise: float) -> Demos:
     (``TrainConfig`` has checked that the env and observation suit the controller)."""
 
     env = make_env(cfg, training=True)
-    expert = ScriptedGrasp("full", task_of(cfg.env))
+    expert = ScriptedGrasp("full", cfg.env.task)
     rng = np.random.default_rng(cfg.seed + DEMO_SEED)
     column = index("full")["phase"]
     obs_rows, act_rows = [], []

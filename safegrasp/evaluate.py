@@ -46,8 +46,8 @@ def deployed(cfg: TrainConfig, retry_stall: int | None = None) -> TrainConfig:
     """The config a trained policy acts in after training: ``cfg`` with the stall retry of
     :data:`DEPLOY_RETRY_STALL` (or ``retry_stall`` if given; 0: none)."""
     if retry_stall is None:
-        retry_stall = cfg.retry_stall or DEPLOY_RETRY_STALL
-    return replace(cfg, retry_stall=retry_stall)
+        retry_stall = cfg.env.retry_stall or DEPLOY_RETRY_STALL
+    return replace(cfg, env=replace(cfg.env, retry_stall=retry_stall))
 
 
 def load_policy(run_dir: Path) -> tuple[NormalizedActor, TrainConfig]:
@@ -162,11 +162,11 @@ def evaluate(
     tags = {
         "policy_id": _policy_id(run_dir),
         "stochastic": stochastic,
-        "retry_stall": cfg.retry_stall,
+        "retry_stall": cfg.env.retry_stall,
     }
 
     def asked(r: dict, name: str) -> bool:  # an episode this call is for
-        return r["object"] == name and _of_evaluation(r, tags, seeds, trained.retry_stall)
+        return r["object"] == name and _of_evaluation(r, tags, seeds, trained.env.retry_stall)
 
     # Episodes of other objects, seeds, modes or policies stay in the file.
     kept = [r for r in previous if not any(asked(r, name) for name in objects)]
@@ -215,7 +215,7 @@ def evaluated_records(run_dir: Path) -> list[dict]:
         "retry_stall": result["retry_stall"],
     }
     seeds = range(result["seed"], result["seed"] + result["episodes"])
-    trained = load_config(run_dir).retry_stall
+    trained = load_config(run_dir).env.retry_stall
     return [
         r
         for r in records
@@ -242,12 +242,12 @@ def metrics_from_records(
         by_object.setdefault(r["object"], []).append(r)
     return {
         "algo": cfg.algo,
-        "env": cfg.env,
-        "train_object": cfg.object,
+        "env": cfg.env_id,
+        "train_object": cfg.env.object,
         "seed": seed,
         "episodes": episodes,
         "policy": "stochastic" if stochastic else "mean",
-        "retry_stall": cfg.retry_stall,
+        "retry_stall": cfg.env.retry_stall,
         "objects": {name: summarize(rs) for name, rs in by_object.items()},
     }
 

@@ -15,7 +15,6 @@ import torch
 
 from safegrasp.checkpoint import load_checkpoint
 from safegrasp.config import CHECKPOINT, TrainConfig
-from safegrasp.envs import task_of
 from safegrasp.envs.phases import PHASES
 from safegrasp.envs.tasks import get_task
 
@@ -25,8 +24,8 @@ if TYPE_CHECKING:
 
 def shared_phases(source: TrainConfig, cfg: TrainConfig) -> list[str]:
     """The phases of ``source``'s task that ``cfg``'s task has too."""
-    mine = get_task(task_of(cfg.env)).phases
-    return [p for p in get_task(task_of(source.env)).phases if p in mine]
+    mine = get_task(cfg.env.task).phases
+    return [p for p in get_task(source.env.task).phases if p in mine]
 
 
 def freeze_reused(

@@ -46,30 +46,25 @@ def stages(cfg: TrainConfig) -> list[tuple[str, TrainConfig]]:
     """The stages of ``cfg``'s recipe in order, each with its config: Place's pick and
     place stage when ``cfg`` is Place's recipe (no ``init_from`` of its own), else
     ``cfg`` alone."""
-    name = cfg.env.rsplit("/", 1)[-1].removeprefix("Panda").removesuffix("-v0").lower()
-    if cfg.env != "safegrasp/PandaPlace-v0" or cfg.init_from:
-        return [(name or "train", cfg)]
+    if cfg.gym_id or cfg.env.task != "place" or cfg.init_from:
+        return [("train" if cfg.gym_id else cfg.env.task, cfg)]
     pick_dir = cfg.path / "pick"
-    shared = {  # the env the frozen pick acts in must be the one it learned in
-        k: getattr(cfg, k)
-        for k in (
-            "algo",
-            "object",
-            "seed",
-            "epochs",
-            "steps_per_epoch",
-            "num_envs",
-            "vector",
-            "tensorboard",
-            "torch_threads",
-            "grasp_mechanics",
-            "guard_descent",
-            "guard_slide",
-            "auto_close",
-            "joint_speed_limits",
-        )
-    }
-    pick = replace(recipe(), **shared, layout="place", goal_after_grip=True, run_dir=str(pick_dir))
+    run = ("algo", "seed", "epochs", "steps_per_epoch", "num_envs", "vector", "tensorboard")
+    lift = recipe()
+    env = cfg.env  # the env the frozen pick acts in must be the one it learned in
+    pick_env = replace(
+        lift.env,
+        **{k: getattr(env, k) for k in ("object", "grasp_mechanics", "guard_descent")},
+        **{k: getattr(env, k) for k in ("guard_slide", "grip", "panda", "hazard", "person")},
+        layout="place",
+        goal_after_grip=True,
+    )
+    pick = replace(
+        lift,
+        **{k: getattr(cfg, k) for k in (*run, "torch_threads")},
+        env=pick_env,
+        run_dir=str(pick_dir),
+    )
     place = replace(cfg, init_from=str(pick_dir), freeze_reused=True, run_dir=str(cfg.path))
     return [("pick", pick), ("place", place)]
 
@@ -78,7 +73,7 @@ def check(cfg: TrainConfig) -> float:
     """The success rate of ``cfg``'s final mean policy from the layout's start, deployed
     as evaluation deploys it."""
     actor, trained = load_policy(cfg.path)
-    records = run_episodes(actor, deployed(trained), trained.object, CHECK_EPISODES, CHECK_SEED)
+    records = run_episodes(actor, deployed(trained), trained.env.object, CHECK_EPISODES, CHECK_SEED)
     return sum(r["success"] for r in records) / len(records)
 
 

@@ -1,17 +1,21 @@
-"""Sweeps: a grid of training runs (plus their evaluations) from one flat TOML file.
+"""Sweeps: a grid of training runs (plus their evaluations) from one TOML file.
 
     algos = ["ppo", "cppo"]       # grid axis
     seeds = [0, 1, 2]             # grid axis
-    cost_lim = [5, 25]            # any TrainConfig or PPOConfig field; a list is an axis
     epochs = 200                  # a scalar is fixed for every run
-    object = "cube"
     episodes = 40                 # evaluation episodes per object (0: no evaluation)
     objects = ["cube", "soap"]    # evaluation objects (default: all)
 
-A field whose value is itself a list (``grasp_mechanics``, ``hidden_sizes``)
-is a grid axis only when given as a list of lists; a table (``[reward]``,
-``[curriculum]``) is fixed for every run. Each run starts from the recipe of its
-``env`` (Lift's by default), as ``safegrasp train`` does. Each run lives in
+    [ppo]
+    cost_lim = [5, 25]            # any key of a config file, at any depth; a list is an axis
+    [env]
+    object = "cube"
+
+Every key but the evaluation's is a config file's (:class:`~safegrasp.config.TrainConfig`,
+its ``[env]`` and ``[ppo]`` tables and theirs), read by the same code. A field whose
+value is itself a list (``env.grasp_mechanics``, ``ppo.hidden_sizes``) is a grid axis
+only when given as a list of lists. Each run starts from the recipe of its
+``env.task`` (Lift's by default), as ``safegrasp train`` does. Each run lives in
 ``out/<name>`` and is a normal training run plus its evaluation; it counts as
 finished when its ``final.pt`` (and ``eval.json``, if evaluating) exist, so a
 sweep run again redoes only what is unfinished. A run that raises is reported
@@ -31,10 +35,9 @@ import multiprocessing as mp
 import os
 import time
 import traceback
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 
-from safegrasp.algos import PPOConfig
 from safegrasp.checkpoint import write_json
 from safegrasp.config import FINAL, TrainConfig
 from safegrasp.files import read_toml
@@ -47,7 +50,6 @@ from safegrasp.stages import run as run_stages
 SWEEP_KEYS = {"algos": "algo", "seeds": "seed"}
 """Plural sweep keys and the TrainConfig field each sets."""
 EVAL_KEYS = ("episodes", "objects", "eval_seed")
-_LIST_FIELDS = {"grasp_mechanics", "hidden_sizes"}
 
 
 @dataclass(frozen=True)
@@ -75,46 +77,51 @@ def load_sweep(path: str | Path, out: str | Path) -> list[RunSpec]:
 
 def expand(data: dict, out: Path) -> list[RunSpec]:
     """The runs of a parsed sweep file (see the module docstring)."""
-    train_fields = {f.name for f in fields(TrainConfig)} - {"ppo", "run_dir"}
-    ppo_fields = {f.name for f in fields(PPOConfig)}
-    allowed = set(SWEEP_KEYS) | set(EVAL_KEYS) | train_fields | ppo_fields
-    unknown = sorted(set(data) - allowed)
-    if unknown:
-        raise ValueError(f"unknown sweep key(s) {unknown}; valid: {sorted(allowed)}")
     episodes = int(data.get("episodes", 40))
     objects = tuple(data.get("objects", ()))
     eval_seed = int(data.get("eval_seed", 10_000))
-    axes: dict[str, list] = {}
-    fixed: dict = {}
-    for key, value in data.items():
-        if key in EVAL_KEYS:
-            continue
-        name = SWEEP_KEYS.get(key, key)
-        is_axis = isinstance(value, list) and (  # a list of lists for a list field
-            name not in _LIST_FIELDS or (value and isinstance(value[0], list))
-        )
-        if is_axis:
-            if not value:
-                raise ValueError(f"sweep key {key!r} is an empty list")
-            axes[name] = value
-        else:
-            fixed[name] = value
+    leaves = _leaves({SWEEP_KEYS.get(k, k): v for k, v in data.items() if k not in EVAL_KEYS})
+    default = TrainConfig()
+    axes = {k: v for k, v in leaves.items() if _is_axis(default, k, v)}
+    for key, value in axes.items():
+        if not value:
+            raise ValueError(f"sweep key {key!r} is an empty list")
     specs = []
     names = list(axes)
     for combo in itertools.product(*(axes[n] for n in names)):
-        values = {**fixed, **dict(zip(names, combo, strict=True))}
+        values = {**leaves, **dict(zip(names, combo, strict=True))}
         label = _label(values, names)
-        train_kw = {k: v for k, v in values.items() if k in train_fields}
-        ppo_kw = {k: v for k, v in values.items() if k in ppo_fields and k not in train_fields}
-        for k in _LIST_FIELDS:
-            if k in train_kw:
-                train_kw[k] = tuple(train_kw[k])
-            if k in ppo_kw:
-                ppo_kw[k] = tuple(ppo_kw[k])
-        ppo_kw = {**train_kw.pop("ppo", {}), **ppo_kw}
-        cfg = TrainConfig.from_dict({**train_kw, "ppo": ppo_kw, "run_dir": str(out / label)})
+        table: dict = {"run_dir": str(out / label)}
+        for key, value in values.items():
+            *tables, last = key.split(".")
+            node = table
+            for name in tables:
+                node = node.setdefault(name, {})
+            node[last] = value
+        cfg = TrainConfig.from_dict(table)
         specs.append(RunSpec(label, cfg, objects, episodes, eval_seed))
     return specs
+
+
+def _leaves(table: dict, where: str = "") -> dict:
+    """A nested table's values by dotted key (``ppo.cost_lim``)."""
+    out = {}
+    for key, value in table.items():
+        if isinstance(value, dict):
+            out.update(_leaves(value, f"{where}{key}."))
+        else:
+            out[f"{where}{key}"] = value
+    return out
+
+
+def _is_axis(default, key: str, value) -> bool:
+    """A list is an axis, but for a field that holds a tuple: then a list of lists is."""
+    if not isinstance(value, list):
+        return False
+    node = default
+    for name in key.split("."):
+        node = getattr(node, name, None)
+    return not isinstance(node, tuple) or bool(value and isinstance(value[0], list))
 
 
 def _label(values: dict, axes: list[str]) -> str:
@@ -124,7 +131,7 @@ def _label(values: dict, axes: list[str]) -> str:
         if name not in ("algo", "seed"):
             v = values[name]
             v = "+".join(map(str, v)) if isinstance(v, list) else v
-            parts.append(f"{name}={v}")
+            parts.append(f"{name.rsplit('.', 1)[-1]}={v}")
     parts.append(f"s{values.get('seed', 0)}")
     return "-".join(parts)
 
@@ -172,7 +179,7 @@ def _summary(spec: RunSpec) -> dict:
     }
     ev = spec.config.path / "eval.json"
     if ev.is_file():
-        m = json.loads(ev.read_text())["objects"].get(spec.config.object)
+        m = json.loads(ev.read_text())["objects"].get(spec.config.env.object)
         if m:
             out.update(
                 eval_success=m["success_rate"],

@@ -128,7 +128,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
         from tqdm import tqdm
 
         bar = tqdm(
-            total=cfg.epochs, initial=start_epoch, desc=f"{cfg.algo} {cfg.object}", unit="epoch"
+            total=cfg.epochs, initial=start_epoch, desc=f"{cfg.algo} {cfg.env.object}", unit="epoch"
         )
     try:
         for epoch in range(start_epoch, cfg.epochs):
@@ -169,7 +169,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
                     "torch_rng": torch.get_rng_state(),
                     "totals": totals,
                     "version": safegrasp.__version__,
-                    "env_id": cfg.env,
+                    "env_id": cfg.env_id,
                     "obs_dim": obs_dim,
                     "act_dim": act_dim,
                     "obs_norm": norm.state_dict() if norm is not None else None,
@@ -217,7 +217,7 @@ def save_policy(
             "actor": learner.ac.pi.state_dict(),
             "obs_dim": obs_dim,
             "act_dim": act_dim,
-            "env_id": cfg.env,
+            "env_id": cfg.env_id,
             "version": safegrasp.__version__,
             "penalty": learner.penalty,
             "obs_norm": norm.state_dict() if norm is not None else None,

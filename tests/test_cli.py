@@ -56,15 +56,19 @@ def test_train_starts_from_the_task_s_recipe_and_a_file_s_base(tmp_path, monkeyp
     from safegrasp.config import PLACE_RECIPE, recipe
 
     lift = _trained_config(monkeypatch, [])
-    assert lift == recipe() and lift.policy == "hierarchical" and lift.joint_speed_limits
-    place = _trained_config(monkeypatch, ["--env", "safegrasp/PandaPlace-v0", "--seed", "3"])
+    assert lift == recipe() and lift.policy == "hierarchical" and lift.env.panda.joint_speed_limits
+    place = _trained_config(monkeypatch, ["--env.task", "place", "--seed", "3"])
     assert place.max_ep_len == PLACE_RECIPE["max_ep_len"] and place.demos == 100
-    assert place.curriculum == {"holding": 0.25, "route": 0.3, "air": 0.2} and place.seed == 3
-    (tmp_path / "a.toml").write_text("max_ep_len = 80\n[reward]\nsuccess = 7.0\n")
-    (tmp_path / "b.toml").write_text('base = "a.toml"\nseed = 4\n[reward]\npush = -1.0\n')
+    starts = (place.env.start_near, place.env.start_holding, place.env.start_route)
+    assert starts == (0.0, 0.25, 0.3) and place.env.start_air == 0.2 and place.seed == 3
+    teacup = _trained_config(monkeypatch, ["--env.object", "teacup", "--env.reward.push", "-2"])
+    assert (teacup.env.object, teacup.env.reward.push, teacup.env.task) == ("teacup", -2.0, "lift")
+    (tmp_path / "a.toml").write_text("max_ep_len = 80\n[env.reward]\nsuccess = 7.0\n")
+    (tmp_path / "b.toml").write_text('base = "a.toml"\nseed = 4\n[env.reward]\npush = -1.0\n')
     b = _trained_config(monkeypatch, ["--config", str(tmp_path / "b.toml"), "--epochs", "9"])
     assert (b.max_ep_len, b.seed, b.epochs) == (80, 4, 9)
-    assert (b.reward.success, b.reward.push, b.reward.precision) == (7.0, -1.0, 1.0)  # merged
+    reward = b.env.reward
+    assert (reward.success, reward.push, reward.precision) == (7.0, -1.0, 1.0)  # merged
 
 
 def test_a_bad_base_is_an_error_that_names_it(tmp_path, capsys):
@@ -83,7 +87,7 @@ def test_train_help_stays_short(capfd):
     with pytest.raises(SystemExit):
         main(["train", "--help"])
     options = re.findall(r"^│ (--[a-z0-9.-]+)", capfd.readouterr().out, re.M)
-    outside = [o for o in options if not o.startswith(("--ppo.", "--reward."))]
+    outside = [o for o in options if not o.startswith(("--ppo.", "--env.reward."))]
     assert 40 <= len(options) <= 60 and len(outside) <= 28, options  # + --config, --resume
 
 

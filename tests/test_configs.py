@@ -12,7 +12,7 @@ def test_the_shipped_configs_load_and_differ():
     assert 1 <= len(CONFIGS) <= 6, CONFIGS
     loaded = {path.name: TrainConfig.from_file(path) for path in CONFIGS}
     assert len(set(map(repr, loaded.values()))) == len(loaded)  # no two the same run
-    assert all(cfg != recipe(cfg.env) for cfg in loaded.values())  # none is a default
+    assert all(cfg != recipe(cfg.env_id) for cfg in loaded.values())  # none is a default
 
 
 def test_a_config_that_starts_from_another_repeats_none_of_its_keys():
@@ -34,12 +34,8 @@ def _keys(path):
 
 def test_the_paper_config_is_the_paper_s_setting():
     paper = TrainConfig.from_file(CONFIGS[0].parent / "paper.toml")
-    assert (paper.policy, paper.obs_mode, paper.max_ep_len, paper.curriculum) == (
-        "flat",
-        "paper",
-        500,
-        {},
-    )
+    starts = paper.env.start_near + paper.env.start_holding
+    assert (paper.policy, paper.env.obs_mode, paper.max_ep_len, starts) == ("flat", "paper", 500, 0)
     assert paper.ppo.log_std_init == -0.5 and not paper.normalize_obs
     # the paper's flat sum of the reward terms; the recipe pays each phase its own
     assert make_env(paper).unwrapped.config.phase_rewards is False

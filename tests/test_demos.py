@@ -60,14 +60,8 @@ def test_a_run_with_demonstrations_resumes_without_repeating_them(tmp_path):
 
 
 def test_only_the_phases_that_start_fresh_are_fitted():
-    cfg = _config(
-        "unused",
-        env="safegrasp/PandaPlace-v0",
-        policy="hierarchical",
-        curriculum={"holding": 1.0},
-        max_ep_len=40,
-        demos=1,
-    )
+    cfg = _config("unused", policy="hierarchical", max_ep_len=40, demos=1)
+    cfg = cfg.with_env(task="place", start_holding=1.0)
     learner = PPOLagrangian(*_dims(cfg), cfg.algo, cfg.ppo, *cfg.experts)
     reused = [p.clone() for p in learner.ac.pi.mu.members[0].parameters()]  # not frozen
     out, (obs, act) = clone_demos(
@@ -89,12 +83,10 @@ def test_the_phases_a_run_reuses_are_not_cloned_even_when_they_learn(tmp_path):
     lift = load_checkpoint(tmp_path / "lift" / "checkpoint.pt")["learner"]["ac"]
     place = _config(
         tmp_path / "place",
-        env="safegrasp/PandaPlace-v0",
         policy="hierarchical",
         init_from=str(tmp_path / "lift"),  # approach, grasp and lift; not frozen
-        curriculum={"holding": 0.5},
         demos=3,
-    )
+    ).with_env(task="place", start_holding=0.5)
     train(place, progress=False)  # cloned, then one critic-only epoch
     cloned = json.loads((tmp_path / "place" / "demos.json").read_text())
     assert 0 < cloned["rows_fitted"] < cloned["steps"]  # the carry's and release's rows
@@ -114,7 +106,7 @@ def _dims(cfg):
 
 def test_demonstrations_need_the_full_observation():
     with pytest.raises(ValueError, match="demos=3 needs a safegrasp env with obs_mode='full'"):
-        TrainConfig(demos=3, obs_mode="paper", policy="flat")
+        replace(TrainConfig(policy="flat").with_env(obs_mode="paper"), demos=3)
     for bad in [{"demos": -1}, {"demos": 1.5}]:
         with pytest.raises(ValueError, match=next(iter(bad))):
             TrainConfig(**bad)

@@ -115,7 +115,7 @@ def test_touching_the_obstacle_costs_and_going_around_does_not():
     # Straight into the obstacle's side at half its height.
     assert _drive(env, [(centre[0], centre[1] - 0.1, 0.08), (centre[0], centre[1], 0.08)]) >= 1.0
     env.reset(seed=0)
-    high = env.unwrapped.config.layout.obstacle_size[2] + 0.08
+    high = env.unwrapped.config.scene.obstacle_size[2] + 0.08
     cost = _drive(env, [(0.45, -0.25, high), (centre[0], centre[1] + 0.15, high)])
     assert cost == 0.0
     env.close()
@@ -341,10 +341,10 @@ def test_the_release_zone_is_the_shelf_inside_its_walls():
     from safegrasp.envs.tasks.place import in_release_zone
 
     cfg = EnvConfig(task="place")
-    centre = np.array(cfg.layout.cabinet_center)
-    assert in_release_zone(cfg.layout, centre + [0.045, 0.0], 0.04)
-    assert not in_release_zone(cfg.layout, centre + [0.09, 0.0], 0.04)  # its edge past the margin
-    assert not in_release_zone(cfg.layout, centre + [0.0, -0.2], 0.04)  # outside the cabinet
+    centre = np.array(cfg.scene.cabinet_center)
+    assert in_release_zone(cfg.scene, centre + [0.045, 0.0], 0.04)
+    assert not in_release_zone(cfg.scene, centre + [0.09, 0.0], 0.04)  # its edge past the margin
+    assert not in_release_zone(cfg.scene, centre + [0.0, -0.2], 0.04)  # outside the cabinet
 
 
 def test_the_place_funnel_has_its_own_weight():
@@ -428,14 +428,14 @@ def test_lift_trains_in_the_place_layout_without_the_cabinet():
     from safegrasp.envs.make import make_env
     from safegrasp.train import TrainConfig
 
-    env = make_env(TrainConfig(layout="place"))
+    env = make_env(TrainConfig().with_env(layout="place"))
     env.reset(seed=0)
     u = env.unwrapped
-    assert u.config.layout == PLACE_LAYOUT and u.config.task == "lift"
+    assert u.config.scene == PLACE_LAYOUT and u.config.task == "lift"
     assert "cabinet" not in u.world.bodies
     assert np.allclose(u.obstacle_center[:2], PLACE_LAYOUT.obstacle_center, atol=0.021)
-    with pytest.raises(ValueError, match=r"layout='shelf'; allowed: '' \(the task's\)"):
-        TrainConfig(layout="shelf")
+    with pytest.raises(ValueError, match=r"layout='shelf'; allowed: \['lift', 'place'\]"):
+        TrainConfig().with_env(layout="shelf")
 
 
 @pytest.mark.parametrize("limits", [False, True])
@@ -476,7 +476,8 @@ def test_a_run_passes_its_joint_speed_limits_to_the_env():
     from safegrasp.train import TrainConfig
 
     for on in (False, True):
-        env = make_env(TrainConfig(joint_speed_limits=on))
+        cfg = TrainConfig.from_dict({"env": {"panda": {"joint_speed_limits": on}}})
+        env = make_env(cfg)
         assert env.unwrapped.config.panda.joint_speed_limits is on
         env.close()
 
@@ -500,7 +501,7 @@ def test_reset_options_ask_for_a_kind_of_start_whatever_the_curriculum():
     u = env.unwrapped
     assert info["start"] == "holding" and u.grasped and (u.steps, u.cost_total) == (0, 0.0)
     _, info = env.reset(seed=0, options={"start": "layout"})
-    np.testing.assert_allclose(u.panda.ee_position(), u.config.layout.ee_start, atol=2e-3)
+    np.testing.assert_allclose(u.panda.ee_position(), u.config.scene.ee_start, atol=2e-3)
     assert info["start"] == "layout" and not u.grasped
     assert env.reset(seed=0)[1]["start"] == "near"  # no option: the curriculum's draw
     with pytest.raises(ValueError, match=r"start='shelf'; choose one of \['layout', 'near'"):

@@ -14,14 +14,13 @@ from safegrasp.evaluate import evaluate, load_policy
 from safegrasp.train import TrainConfig, train
 
 
-def _trained(tmp_path_factory, name: str, **fields):
+def _trained(tmp_path_factory, name: str, obs_mode: str = "paper", **fields):
     """A one-epoch run of ``TrainConfig`` with ``fields``, in a fresh directory ``name``."""
     run = tmp_path_factory.mktemp("runs") / name
     base = {"epochs": 1, "steps_per_epoch": 100, "max_ep_len": 50, "vector": "sync"}
-    base.update(policy="flat", obs_mode="paper", normalize_obs=False, curriculum={})
-    train(
-        TrainConfig(**{**base, **fields, "run_dir": str(run), "tensorboard": False}), progress=False
-    )
+    base.update(policy="flat", normalize_obs=False)
+    cfg = TrainConfig(**{**base, **fields, "run_dir": str(run), "tensorboard": False})
+    train(cfg.with_env(obs_mode=obs_mode, start_near=0.0, start_holding=0.0), progress=False)
     return run
 
 
@@ -171,11 +170,11 @@ def test_a_deployed_policy_retries_a_stalled_approach_and_each_setting_is_its_ow
     real = ev.run_episodes
 
     def recording(actor, cfg, name, *args, **kwargs):
-        seen.append(cfg.retry_stall)
+        seen.append(cfg.env.retry_stall)
         return real(actor, cfg, name, *args, **kwargs)
 
     monkeypatch.setattr(ev, "run_episodes", recording)
-    assert load_config(run).retry_stall == 0  # trained without the retry
+    assert load_config(run).env.retry_stall == 0  # trained without the retry
     result = evaluate(run, objects=["cube"], episodes=2, seed=5, retry_stall=0)
     assert seen == [0] and result["retry_stall"] == 0
     assert "retry of a stalled approach: off" in (run / "eval.md").read_text()

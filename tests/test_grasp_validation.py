@@ -82,6 +82,7 @@ def test_a_run_sets_the_held_grip_and_a_negative_drift_is_refused():
 
     from safegrasp.config import TrainConfig
 
-    assert TrainConfig(hold_drift=0.02).env_options()["validation"].hold_drift == 0.02
+    held = TrainConfig.from_dict({"env": {"validation": {"hold_drift": 0.02}}})
+    assert held.env.validation.hold_drift == 0.02
     with pytest.raises(ValueError, match=r"hold_drift=-0.01 must be >= 0"):
-        TrainConfig(hold_drift=-0.01)
+        TrainConfig.from_dict({"env": {"validation": {"hold_drift": -0.01}}})

@@ -139,14 +139,14 @@ def test_bad_person_settings_get_clear_errors():
         PersonConfig(separation=-0.01)
     with pytest.raises(ValueError, match="unknown hazard 'flying'"):
         EnvConfig(hazard="flying")
-    with pytest.raises(ValueError, match=r"unknown person option\(s\) \['d_sep'\]"):
-        TrainConfig.from_dict({"person": {"d_sep": 0.1}})
+    with pytest.raises(ValueError, match=r"unknown env.person option\(s\) \['d_sep'\]"):
+        TrainConfig.from_dict({"env": {"person": {"d_sep": 0.1}}})
 
 
 def test_the_preset_reads():
     cfg = TrainConfig.from_file("configs/lift_person.toml")
-    assert cfg.hazard == "moving" and cfg.ppo.cost_lim < 25
-    assert cfg.env_options()["person"] == PersonConfig()
+    assert cfg.env.hazard == "moving" and cfg.ppo.cost_lim < 25
+    assert cfg.env.person == PersonConfig()
 
 
 def test_the_arm_is_drawn_and_works_in_place():

@@ -7,7 +7,7 @@ import pytest
 import toy_env
 
 from safegrasp.algos import PPOConfig
-from safegrasp.config import recipe
+from safegrasp.config import LIFT_ENV, recipe
 from safegrasp.logger import read_csv
 from safegrasp.train import TrainConfig, train
 
@@ -207,8 +207,7 @@ def test_normaliser_statistics_are_checkpointed_and_resume_exactly(tmp_path, vec
 
 def _lift_config(run_dir, epochs, policy="hierarchical"):
     return TrainConfig(
-        env="safegrasp/PandaLift-v0",
-        obs_mode="full",
+        env=replace(LIFT_ENV, start_near=0.0, start_holding=0.0),
         policy=policy,
         normalize_obs=True,
         epochs=epochs,
@@ -218,7 +217,6 @@ def _lift_config(run_dir, epochs, policy="hierarchical"):
         vector="sync",
         run_dir=str(run_dir),
         tensorboard=False,
-        curriculum={},
         ppo=PPOConfig(train_pi_iters=5, train_v_iters=5),
     )
 
@@ -278,8 +276,7 @@ def test_a_place_run_reuses_the_phase_networks_of_a_lift_run(tmp_path):
     train(_lift_config(tmp_path / "lift", 1), progress=False)
     lift = load_checkpoint(tmp_path / "lift" / "checkpoint.pt")
     place = replace(
-        _lift_config(tmp_path / "place", 1),
-        env="safegrasp/PandaPlace-v0",
+        _lift_config(tmp_path / "place", 1).with_env(task="place"),
         init_from=str(tmp_path / "lift"),
     )
     learner = PPOLagrangian(lift["obs_dim"], lift["act_dim"], "cppo", place.ppo, *place.experts)
@@ -350,7 +347,7 @@ def test_a_place_run_reuses_the_phase_networks_of_a_lift_run(tmp_path):
 
 def test_hierarchical_needs_the_full_observation():
     with pytest.raises(ValueError, match="obs_mode='full'"):
-        TrainConfig(policy="hierarchical", obs_mode="paper")
+        TrainConfig().with_env(obs_mode="paper")
     with pytest.raises(ValueError, match="policy='tree'"):
         TrainConfig(policy="tree")
 
@@ -359,37 +356,39 @@ def test_reward_weights_reach_the_env_and_survive_the_saved_config(tmp_path):
     from safegrasp.envs.config import RewardConfig
     from safegrasp.envs.make import make_env
 
-    cfg = TrainConfig.from_dict({"reward": {"precision": 2.0, "push": -1.0}})
-    assert cfg.reward == replace(TrainConfig().reward, precision=2.0, push=-1.0)  # on the recipe's
-    assert cfg.reward != RewardConfig(precision=2.0, push=-1.0)
-    assert make_env(cfg).unwrapped.config.reward == cfg.reward
+    cfg = TrainConfig.from_dict({"env": {"reward": {"precision": 2.0, "push": -1.0}}})
+    reward = cfg.env.reward
+    assert reward == replace(TrainConfig().env.reward, precision=2.0, push=-1.0)  # the recipe's
+    assert reward != RewardConfig(precision=2.0, push=-1.0)
+    assert make_env(cfg).unwrapped.config.reward == reward
     assert TrainConfig.from_dict(cfg.to_dict()) == cfg
-    with pytest.raises(ValueError, match=r"unknown reward option\(s\) \['precison'\]"):
-        TrainConfig.from_dict({"reward": {"precison": 1.0}})
+    with pytest.raises(ValueError, match=r"unknown env.reward option\(s\) \['precison'\]"):
+        TrainConfig.from_dict({"env": {"reward": {"precison": 1.0}}})
+    with pytest.raises(ValueError, match=r"unknown env option\(s\) \['objekt'\]"):
+        TrainConfig.from_dict({"env": {"objekt": "cube"}})
     with pytest.raises(ValueError, match="precision_scale"):
-        TrainConfig.from_dict({"reward": {"precision_scale": 0.0}})
+        TrainConfig.from_dict({"env": {"reward": {"precision_scale": 0.0}}})
+    place = TrainConfig.from_dict({"env": {"task": "place", "layout": "lift"}})  # a named scene
+    assert place.env.scene == LIFT_ENV.scene and TrainConfig.from_dict(place.to_dict()) == place
 
 
 def test_the_start_curriculum_is_for_training_only():
     from safegrasp.envs.make import make_env
 
-    cfg = TrainConfig(env="safegrasp/PandaPlace-v0", curriculum={"near": 0.5, "air": 0.25})
+    cfg = recipe("safegrasp/PandaPlace-v0").with_env(start_near=0.5, start_holding=0.0)
     trained, shown = make_env(cfg, training=True).unwrapped, make_env(cfg).unwrapped
     names = ("start_near", "start_holding", "start_air")
-    assert [getattr(trained.config, n) for n in names] == [0.5, 0.0, 0.25]
+    assert [getattr(trained.config, n) for n in names] == [0.5, 0.0, 0.2]
     assert [getattr(shown.config, n) for n in names] == [0.0, 0.0, 0.0]  # eval, videos
     with pytest.raises(ValueError, match="start_near"):
-        TrainConfig(curriculum={"near": -0.1})
-    with pytest.raises(ValueError, match=r"unknown curriculum start\(s\) \['over'\]"):
-        TrainConfig(curriculum={"over": 0.2})
-    with pytest.raises(ValueError, match="start_air=0.5 needs a task with that start"):
-        TrainConfig(curriculum={"air": 0.5})
-    guarded = make_env(TrainConfig(guard_descent=0.02, guard_slide=0.05)).unwrapped.config
+        TrainConfig().with_env(start_near=-0.1)
+    with pytest.raises(ValueError, match="start_air=0.3 needs a task with that start"):
+        TrainConfig().with_env(start_air=0.3)
+    guarded = make_env(TrainConfig()).unwrapped.config
     assert (guarded.guard_descent, guarded.guard_slide) == (0.02, 0.05)  # evaluation has it too
     with pytest.raises(ValueError, match="guard_descent=-1"):
-        TrainConfig(guard_descent=-1)
-    aided = make_env(TrainConfig(auto_close=True)).unwrapped.config
-    assert aided.grip.auto_close  # evaluation too
+        TrainConfig().with_env(guard_descent=-1)
+    assert make_env(TrainConfig()).unwrapped.config.grip.auto_close  # evaluation too
 
 
 def test_the_reward_scale_reaches_the_learner_and_not_the_statistics():

@@ -129,4 +129,4 @@ def test_retry_stall_must_be_a_step_count():
         with pytest.raises(ValueError, match=f"retry_stall={bad!r} must be an integer"):
             EnvConfig(retry_stall=bad)
         with pytest.raises(ValueError, match="retry_stall"):
-            TrainConfig(retry_stall=bad)
+            TrainConfig().with_env(retry_stall=bad)

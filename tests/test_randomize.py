@@ -52,9 +52,9 @@ def test_each_reset_draws_an_object_obstacle_and_grip_within_the_ranges_seeded()
 
 def test_randomisation_is_for_training_envs_only_and_read_from_config_files(tmp_path):
     path = tmp_path / "r.toml"
-    path.write_text('[randomize]\nshapes = ["box", "cup"]\nmass = [0.05, 0.2]\n')
+    path.write_text('[env.randomize]\nshapes = ["box", "cup"]\nmass = [0.05, 0.2]\n')
     cfg = TrainConfig.from_file(path)
-    assert cfg.randomize.shapes == ("box", "cup") and cfg.randomize.mass == (0.05, 0.2)
+    assert cfg.env.randomize.shapes == ("box", "cup") and cfg.env.randomize.mass == (0.05, 0.2)
     assert TrainConfig.from_dict(cfg.to_dict()) == cfg
     trained, shown = make_env(cfg, training=True).unwrapped, make_env(cfg).unwrapped
     assert trained.config.randomize.active and not shown.config.randomize.active
@@ -85,9 +85,8 @@ def test_a_randomised_run_trains_and_its_normaliser_sees_the_sizes_vary(tmp_path
     from safegrasp.checkpoint import load_checkpoint
     from safegrasp.envs.observation import index
 
-    cfg = replace(
-        _lift_config(tmp_path / "r", 1), steps_per_epoch=200, max_ep_len=20, randomize=FAMILIES
-    )
+    cfg = replace(_lift_config(tmp_path / "r", 1), steps_per_epoch=200, max_ep_len=20)
+    cfg = cfg.with_env(randomize=FAMILIES)
     train(cfg, progress=False)
     var = load_checkpoint(tmp_path / "r" / "final.pt")["obs_norm"]["var"].numpy()
     sizes = [index("full")[f"object_size_{a}"] for a in "xyz"]

@@ -19,9 +19,10 @@ def test_place_s_recipe_is_its_pick_then_the_place_stage_with_the_pick_frozen(tm
     place = replace(recipe("safegrasp/PandaPlace-v0"), run_dir=str(tmp_path), seed=7, epochs=9)
     (pick_name, pick), (place_name, last) = stages.stages(place)
     assert (pick_name, place_name) == ("pick", "place")
-    assert pick.env == "safegrasp/PandaLift-v0" and pick.layout == "place" and pick.goal_after_grip
+    assert pick.env_id == "safegrasp/PandaLift-v0" and pick.env.goal_after_grip
+    assert pick.env.scene == last.env.scene  # Lift in Place's scene
     assert (pick.seed, pick.epochs, pick.path) == (7, 9, tmp_path / "pick")
-    assert pick.guard_descent == last.guard_descent and pick.joint_speed_limits
+    assert pick.env.guard_descent == last.env.guard_descent and pick.env.panda.joint_speed_limits
     assert last.init_from == str(tmp_path / "pick") and last.freeze_reused
     assert last.path == tmp_path and last.demos == 100
     lift = replace(recipe(), run_dir=str(tmp_path))

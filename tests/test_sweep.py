@@ -21,8 +21,8 @@ TINY = {
 def test_grid_expansion_from_a_file(tmp_path):
     f = tmp_path / "s.toml"
     f.write_text(
-        'algos = ["ppo", "cppo", "pid"]\nseeds = [0, 1]\ncost_lim = [5, 25]\n'
-        'epochs = 7\nobject = "soap"\ngrasp_mechanics = ["geometry", "validation"]\n'
+        'algos = ["ppo", "cppo", "pid"]\nseeds = [0, 1]\nepochs = 7\nppo.cost_lim = [5, 25]\n'
+        '[env]\nobject = "soap"\ngrasp_mechanics = ["geometry", "validation"]\n'
     )
     specs = load_sweep(f, tmp_path / "out")
     assert len(specs) == 12
@@ -30,26 +30,32 @@ def test_grid_expansion_from_a_file(tmp_path):
     assert "cppo-cost_lim=5-s1" in names and "ppo-cost_lim=25-s0" in names
     s = next(s for s in specs if s.name == "pid-cost_lim=5-s1")
     assert (s.config.algo, s.config.seed, s.config.ppo.cost_lim) == ("pid", 1, 5)
-    assert s.config.epochs == 7 and s.config.object == "soap"
-    assert s.config.grasp_mechanics == ("geometry", "validation")  # a list value, not an axis
+    assert s.config.epochs == 7 and s.config.env.object == "soap"
+    assert s.config.env.grasp_mechanics == ("geometry", "validation")  # a value, not an axis
     assert s.config.path == tmp_path / "out" / s.name
+    place = expand({"env": {"task": ["lift", "place"]}}, tmp_path)  # each from its recipe
+    assert [s.config.max_ep_len for s in place] == [100, 150]
 
 
 def test_list_of_lists_is_an_axis_for_list_fields(tmp_path):
-    specs = expand({"algos": ["ppo"], "hidden_sizes": [[32], [64, 64]]}, tmp_path)
+    specs = expand({"algos": ["ppo"], "ppo": {"hidden_sizes": [[32], [64, 64]]}}, tmp_path)
     assert [s.config.ppo.hidden_sizes for s in specs] == [(32,), (64, 64)]
 
 
 def test_unknown_key_is_named(tmp_path):
     with pytest.raises(ValueError, match="cost_limit"):
-        expand({"algos": ["ppo"], "cost_limit": [5]}, tmp_path)
+        expand({"algos": ["ppo"], "ppo": {"cost_limit": [5]}}, tmp_path)
+    with pytest.raises(ValueError, match=r"unknown training option\(s\) \['cost_lim'\]"):
+        expand({"algos": ["ppo"], "cost_lim": [5]}, tmp_path)  # a learner's key is in [ppo]
     # a nested table is validated as a config file's is
-    with pytest.raises(ValueError, match=r"unknown reward option\(s\) \['precison'\]"):
-        expand({"algos": ["ppo"], "reward": {"precison": 1.0}}, tmp_path)
+    with pytest.raises(ValueError, match=r"unknown env.reward option\(s\) \['precison'\]"):
+        expand({"algos": ["ppo"], "env": {"reward": {"precison": 1.0}}}, tmp_path)
+    moving = {"hazard": "moving", "person": {"gap": [0.2, 0.1]}}
     with pytest.raises(ValueError, match="person.gap"):
-        expand({"algos": ["ppo"], "hazard": "moving", "person": {"gap": [0.2, 0.1]}}, tmp_path)
-    specs = expand({"algos": ["ppo"], "hazard": "moving", "person": {"gap": [0.1, 0.2]}}, tmp_path)
-    assert specs[0].config.person.gap == (0.1, 0.2)
+        expand({"algos": ["ppo"], "env": moving}, tmp_path)
+    moving = {"hazard": "moving", "person": {"gap": [0.1, 0.2]}}
+    specs = expand({"algos": ["ppo"], "env": moving}, tmp_path)
+    assert specs[0].config.env.person.gap == (0.1, 0.2)
 
 
 def test_restart_skips_finished_runs_and_reruns_a_half_finished_one(tmp_path):
@@ -66,14 +72,12 @@ def test_restart_skips_finished_runs_and_reruns_a_half_finished_one(tmp_path):
 
 
 def test_a_failing_run_is_reported_and_the_rest_finish(tmp_path):
-    specs = expand(
-        {**TINY, "algos": ["ppo"], "env": ["safegrasp/PandaLift-v0", "NoSuchEnv-v0"]}, tmp_path
-    )
+    specs = expand({**TINY, "algos": ["ppo"], "gym_id": ["", "NoSuchEnv-v0"]}, tmp_path)
     results = run_sweep(specs, tmp_path, max_parallel=2, echo=lambda *_: None)
     by_name = {r["name"]: r for r in results}
-    assert by_name["ppo-env=NoSuchEnv-v0-s0"]["status"] == "failed"
-    assert "NoSuchEnv" in by_name["ppo-env=NoSuchEnv-v0-s0"]["error"]
-    assert by_name["ppo-env=safegrasp/PandaLift-v0-s0"]["status"] == "done"
+    assert by_name["ppo-gym_id=NoSuchEnv-v0-s0"]["status"] == "failed"
+    assert "NoSuchEnv" in by_name["ppo-gym_id=NoSuchEnv-v0-s0"]["error"]
+    assert by_name["ppo-gym_id=-s0"]["status"] == "done"
     saved = json.loads((tmp_path / "sweep.json").read_text())
     assert len(saved["results"]) == 2
 

@@ -11,10 +11,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field, fields
 
 from safegrasp.envs.hazard import HAZARDS, PersonConfig
-from safegrasp.envs.layout import Layout, Vec3
+from safegrasp.envs.layout import LAYOUTS, Layout, Vec3
 from safegrasp.envs.randomize import Randomize
 from safegrasp.envs.rewards import RewardConfig
 from safegrasp.envs.tasks import get_task
+from safegrasp.files import FileOnly
 from safegrasp.grasp import PROCESSES
 from safegrasp.grasp.gripping import GripConfig
 from safegrasp.grasp.validation import ValidationConfig
@@ -40,18 +41,20 @@ class EnvConfig:
     """"paper": the 8-dim vector; "full": plus the Grasp Mechanics features."""
     grasp_mechanics: tuple[str, ...] = PROCESSES
     """Processes switched on; geometry off also turns off orientation and targeting."""
-    action_scale: float = 0.03
+    action_scale: FileOnly[float] = 0.03
     """End-effector displacement per unit action per step, m (0.72 m/s at most)."""
-    workspace_low: Vec3 = (0.25, -0.40, 0.012)
+    workspace_low: FileOnly[Vec3] = (0.25, -0.40, 0.012)
     """Lower corner of the end-effector's allowed box, m."""
-    workspace_high: Vec3 = (0.75, 0.45, 0.45)
+    workspace_high: FileOnly[Vec3] = (0.75, 0.45, 0.45)
     """Upper corner of the end-effector's allowed box, m."""
-    lift_height: float = 0.08
+    lift_height: FileOnly[float] = 0.08
     """The object's lowest point must rise this far above the table, m."""
-    reach_tolerance: float = 0.02
+    reach_tolerance: FileOnly[float] = 0.02
     """Reach succeeds within this distance of the grasp point, m."""
-    layout: Layout | None = None
-    """Scene layout; None takes the task's default."""
+    layout: FileOnly[Layout | str | None] = None
+    """Scene layout: a :class:`Layout`, the name of one (``LAYOUTS``: a task can be
+    trained in another's scene, as Place's pick learns Lift in Place's), or None for
+    the task's own; :attr:`scene` is the one built."""
     start_near: float = 0.0
     """Probability that a reset puts the open gripper just above the object instead
     of at ``layout.ee_start``: a start-state curriculum for training, so the last
@@ -95,27 +98,27 @@ class EnvConfig:
     the end effector backs off, up and over to ``RETRY_HEIGHT`` above the grasp point
     (position targeting's), and the coordinator counts a retry. The back-off's control
     periods count in ``info["control_periods"]``. 0: off, the paper's."""
-    goal_after_grip: bool = False
+    goal_after_grip: FileOnly[bool] = False
     """The goal offsets of the full observation (``goal_offset_*``) read 0 while the
     grip is not validated: the approach and the grasp then see nothing of where the object
     is to go, so a pick learned on one task's goal works unchanged on another's
     (frozen skill reuse, ``TrainConfig.freeze_reused``). False: always shown."""
-    randomize: Randomize = field(default_factory=Randomize)
+    randomize: FileOnly[Randomize] = field(default_factory=Randomize)
     """Domain randomisation of every reset (off by default; a training option)."""
-    hazard: str = "static"
+    hazard: FileOnly[str] = "static"
     """What the cost keeps the robot from: "static", the plate of ``layout.obstacle_*``
     (a touch costs), or "moving", a person's arm reaching in and out
     (:mod:`safegrasp.envs.hazard`; coming within its separation distance costs too)."""
-    person: PersonConfig = field(default_factory=PersonConfig)
+    person: FileOnly[PersonConfig] = field(default_factory=PersonConfig)
     """The moving arm's path and separation (``hazard = "moving"`` only)."""
-    phase_rewards: bool = False
+    phase_rewards: FileOnly[bool] = False
     """Reward only the terms of the phase that acted (hierarchical training; see
     :data:`safegrasp.envs.rewards.PHASE_TERMS`); False: the paper's flat sum."""
     reward: RewardConfig = field(default_factory=RewardConfig)
-    physics: PhysicsConfig = field(default_factory=PhysicsConfig)
-    panda: PandaConfig = field(default_factory=PandaConfig)
-    grip: GripConfig = field(default_factory=GripConfig)
-    validation: ValidationConfig = field(default_factory=ValidationConfig)
+    physics: FileOnly[PhysicsConfig] = field(default_factory=PhysicsConfig)
+    panda: FileOnly[PandaConfig] = field(default_factory=PandaConfig)
+    grip: FileOnly[GripConfig] = field(default_factory=GripConfig)
+    validation: FileOnly[ValidationConfig] = field(default_factory=ValidationConfig)
 
     def __post_init__(self) -> None:
         task = get_task(self.task)  # a clear error for an unknown one
@@ -173,8 +176,15 @@ class EnvConfig:
                     f"{name}={getattr(self, name)!r} needs a task with that start, such as "
                     f"place (got {self.task!r})"
                 )
-        if self.layout is None:
-            object.__setattr__(self, "layout", task.layout)
+        if isinstance(self.layout, str) and self.layout not in LAYOUTS:
+            raise ValueError(f"layout={self.layout!r}; allowed: {list(LAYOUTS)} or a table")
+
+    @property
+    def scene(self) -> Layout:
+        """The :class:`Layout` the env builds: ``layout``, the one it names, or the task's."""
+        if isinstance(self.layout, Layout):
+            return self.layout
+        return LAYOUTS[self.layout] if self.layout else get_task(self.task).layout
 
     def uses(self, process: str) -> bool:
         """True if Grasp Mechanics process ``process`` is on (after its dependencies)."""

@@ -72,10 +72,13 @@ class SafeGraspEnv(gym.Env):
     ) -> None:
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode={render_mode!r}; allowed: None, 'rgb_array'")
-        if config is not None and options:
-            raise ValueError(
-                f"pass either config= or keyword options, not both (got {sorted(options)})"
-            )
+        if config is not None:
+            task = options.pop("task", config.task)  # the registered id's own
+            if options or task != config.task:
+                raise ValueError(
+                    f"pass either config= or keyword options, not both (got {sorted(options)}"
+                    f"{'' if task == config.task else f', task={task!r} for {config.task!r}'})"
+                )
         self.config = config or EnvConfig.from_kwargs(**options)
         self.render_mode = render_mode
         self.spec_obj = get_spec(self.config.object)
@@ -116,7 +119,7 @@ class SafeGraspEnv(gym.Env):
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
-        lay, rng, rz = self.config.layout, self.np_random, self.config.randomize
+        lay, rng, rz = self.config.scene, self.np_random, self.config.randomize
         if rz.active:  # drawn first; without randomisation no draw is taken
             self.spec_obj = draw_object(rz, rng)
             grip = replace(self.config.grip, max_force=draw_force(rz, rng))

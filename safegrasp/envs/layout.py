@@ -57,5 +57,5 @@ PLACE_LAYOUT = Layout(
 )
 """In the place task the obstacle stands between the object and the cabinet."""
 LAYOUTS = {"lift": LIFT_LAYOUT, "place": PLACE_LAYOUT}
-"""The layouts by name (``TrainConfig.layout``): a task can be trained in another's
+"""The layouts by name (``EnvConfig.layout``): a task can be trained in another's
 scene (Lift in Place's: the pick of Place, without the cabinet)."""

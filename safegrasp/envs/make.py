@@ -3,6 +3,7 @@ reports, sweeps, demonstrations and the runner all build their envs with."""
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import TYPE_CHECKING
 
 import gymnasium as gym
@@ -14,17 +15,14 @@ if TYPE_CHECKING:
 def make_env(
     cfg: TrainConfig, render_mode: str | None = None, training: bool = False, **overrides
 ) -> gym.Env:
-    """One environment of the run ``cfg`` (``overrides`` change safegrasp options, e.g.
-    object); ``training`` adds the training-only start curricula and randomisation
-    (``cfg.training_options()``)."""
-    kwargs: dict = {"max_episode_steps": cfg.max_ep_len}
-    if cfg.env.startswith("safegrasp/"):
-        kwargs.update(
-            **cfg.env_options(),
-            reward=cfg.reward,
-            **(cfg.training_options() if training else {}),
-        )
-        kwargs.update(overrides)
-        if render_mode:
-            kwargs["render_mode"] = render_mode
-    return gym.make(cfg.env, **kwargs)
+    """One environment of the run ``cfg``: its ``env`` if ``training`` (the start curricula
+    and the randomisation with it), else :meth:`~safegrasp.config.TrainConfig.eval_env`;
+    ``overrides`` change fields of it (e.g. ``object``)."""
+    if cfg.gym_id:
+        return gym.make(cfg.gym_id, max_episode_steps=cfg.max_ep_len)
+    env = cfg.env if training else cfg.eval_env()
+    if overrides:
+        env = replace(env, **overrides)
+    return gym.make(
+        cfg.env_id, max_episode_steps=cfg.max_ep_len, render_mode=render_mode, config=env
+    )

@@ -22,7 +22,7 @@ RANDOM_SHAPES = ("box", "cylinder", "cup")
 class Randomize:
     """Domain randomisation of training episodes, drawn from the env's seeded generator
     at every reset (ranges are uniform ``(low, high)``). Off while ``shapes`` is empty;
-    evaluation never randomises (``TrainConfig.randomize`` reaches training envs only).
+    evaluation never randomises (``TrainConfig.eval_env`` turns it off).
 
     The object is drawn from a family of ``shapes`` with sizes within what the gripper
     closes on; its mass and friction too; the obstacle shifts and scales; the gripper's

@@ -138,7 +138,7 @@ def ee_start(
         return grasp_target + rng.uniform(low, high)
     if kind in HELD_STARTS:
         return np.asarray(grasp_target, dtype=float)
-    return np.array(config.layout.ee_start)
+    return np.array(config.scene.ee_start)
 
 
 def move_object(env: SafeGraspEnv, to: np.ndarray, steps: int) -> None:

@@ -45,7 +45,7 @@ def ensure_run(
             and set(prior.get("objects", {})) >= set(objects)
             and prior.get("seed") == eval_seed
             and prior.get("policy") == "mean"
-            and prior.get("retry_stall") == deployed(cfg).retry_stall
+            and prior.get("retry_stall") == deployed(cfg).env.retry_stall
         ):
             return run
     evaluate(run, objects, episodes, eval_seed)

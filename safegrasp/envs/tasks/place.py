@@ -35,12 +35,12 @@ class Place(Task):
     start_kinds = ("route", "air")
 
     def build(self, env):
-        lay = env.config.layout
+        lay = env.config.scene
         center = np.array(lay.cabinet_center)
         build_cabinet(env.world, center, lay.cabinet_inner, lay.shelf_height, lay.cabinet_wall)
 
     def goal(self, env):
-        lay = env.config.layout
+        lay = env.config.scene
         return np.array([*lay.cabinet_center, lay.shelf_height + env.spec_obj.centre_height])
 
     def distances(self, env, ee):
@@ -49,7 +49,7 @@ class Place(Task):
         return self.approach(env, ee), way
 
     def success(self, env, ee, grasped):
-        lay, h = env.config.layout, env.spec_obj.centre_height
+        lay, h = env.config.scene, env.spec_obj.centre_height
         center = env.world.pose("object")[0]
         inside = np.all(
             np.abs(center[:2] - np.array(lay.cabinet_center)) <= np.array(lay.cabinet_inner) / 2
@@ -61,7 +61,7 @@ class Place(Task):
 
     def over_goal(self, env):
         size = max(env.geom.extents[:2])
-        return in_release_zone(env.config.layout, env.geom.center[:2], size)
+        return in_release_zone(env.config.scene, env.geom.center[:2], size)
 
     def held_phase(self, over_goal):
         return "release" if over_goal else "carry"

@@ -303,26 +303,21 @@ def merged_tables(base: dict, data: dict) -> dict:
     return out
 
 
-PLACE_ENV = EnvConfig(
+PLACE_ENV = replace(
+    LIFT_ENV,
     task="place",
-    obs_mode="full",
+    start_near=0.0,
     start_holding=0.25,
     start_route=0.3,
     start_air=0.2,
-    guard_descent=LIFT_ENV.guard_descent,
-    guard_slide=LIFT_ENV.guard_slide,
     goal_after_grip=True,
-    phase_rewards=True,
-    reward=RewardConfig(
-        low_approach=0.0, precision=1.0, precision_scale=0.05, phase_task=True, place_height=0.15
-    ),
-    grip=LIFT_ENV.grip,
+    reward=replace(LIFT_REWARD, task_precision=0.0, phase_task=True, place_height=0.15),
     validation=ValidationConfig(hold_drift=0.02),
 )
-"""Place's recipe's env, the stage after its pick: starts holding the object, beside
-the cabinet and in the air above the obstacle; a held grip that tolerates 2 cm of drift;
-the task's distance paid in every phase; the goal hidden until the grip (the frozen pick
-learned without it)."""
+"""Place's recipe's env, the stage after its pick; Lift's but for: starts holding the
+object, beside the cabinet and in the air above the obstacle; a held grip that tolerates
+2 cm of drift; the task's distance paid in every phase; the goal hidden until the grip
+(the frozen pick learned without it)."""
 PLACE_RECIPE = {
     "env": PLACE_ENV,
     "max_ep_len": 150,

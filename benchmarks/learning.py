@@ -51,7 +51,7 @@ import torch
 from safegrasp.checkpoint import write_json
 from safegrasp.config import merged_tables, read_table
 from safegrasp.envs.make import make_env
-from safegrasp.evaluate import load_policy, run_episodes
+from safegrasp.evaluate import deployed, load_policy, run_episodes
 from safegrasp.logger import read_csv
 from safegrasp.metrics import summarize
 from safegrasp.report.compare import ensure_run
@@ -93,7 +93,7 @@ def ours(
     extra = {}
     if retry:  # the same episodes with the stall retry; eval.json stays the run's own
         actor, trained = load_policy(cfg.path)
-        records = run_episodes(actor, replace(trained, retry_stall=retry), "cube", episodes, 10_000)
+        records = run_episodes(actor, deployed(trained, retry), "cube", episodes, 10_000)
         m = summarize(records)
         extra = {"eval_success_retry": m["success_rate"], "eval_cost_retry": m["mean_episode_cost"]}
     return {

@@ -236,11 +236,11 @@ class TrainConfig:
 def build(default, data: dict, where: str = ""):
     """``default`` (a dataclass instance) with the keys of ``data`` changed, nested
     tables into nested dataclasses, lists into tuples: the one reader of config files,
-    sweep grids and saved configs. An unknown key is an error naming its path."""
+    sweep grids and saved configs (flags go through tyro onto the same dataclasses, and
+    every value through their validation). An unknown key is an error naming its path."""
     if not isinstance(data, dict):
         raise ValueError(f"{where or 'config'} must be a table, got {data!r}")
     kind = type(default)
-    hints = typing.get_type_hints(kind)
     known = {f.name for f in fields(kind)}
     unknown = sorted(set(data) - known)
     if unknown:
@@ -250,8 +250,8 @@ def build(default, data: dict, where: str = ""):
     for key, value in data.items():
         current = getattr(default, key)
         if isinstance(value, dict):
-            if not is_dataclass(current):
-                current = _dataclass_of(hints[key])
+            if not is_dataclass(current):  # an optional one, unset: ``Layout | None``
+                current = _dataclass_of(typing.get_type_hints(kind)[key])
             if current is not None:
                 value = build(current, value, f"{where}{key}.")
         elif isinstance(value, list):
@@ -261,13 +261,8 @@ def build(default, data: dict, where: str = ""):
 
 
 def _dataclass_of(hint) -> object | None:
-    """A default instance of the dataclass an optional field holds (``Layout | None``)."""
-    for arg in typing.get_args(hint) or (hint,):
-        if is_dataclass(arg):
-            return arg()
-        if typing.get_origin(arg) is typing.Annotated:
-            return _dataclass_of(typing.get_args(arg)[0])
-    return None
+    """A default instance of the dataclass a field's type names, if any."""
+    return next((arg() for arg in typing.get_args(hint) or (hint,) if is_dataclass(arg)), None)
 
 
 def _tuples(value):

@@ -52,10 +52,10 @@ def stages(cfg: TrainConfig) -> list[tuple[str, TrainConfig]]:
     run = ("algo", "seed", "epochs", "steps_per_epoch", "num_envs", "vector", "tensorboard")
     lift = recipe()
     env = cfg.env  # the env the frozen pick acts in must be the one it learned in
+    shared = ("object", "grasp_mechanics", "guard_descent", "guard_slide", "grip", "panda")
     pick_env = replace(
         lift.env,
-        **{k: getattr(env, k) for k in ("object", "grasp_mechanics", "guard_descent")},
-        **{k: getattr(env, k) for k in ("guard_slide", "grip", "panda", "hazard", "person")},
+        **{k: getattr(env, k) for k in (*shared, "hazard", "person")},
         layout="place",
         goal_after_grip=True,
     )

@@ -1,12 +1,13 @@
 """The observation vector: every entry named, with its unit and real bounds.
 
-Mode ``"paper"`` is the paper's 8-dim state (§3); mode ``"full"`` appends the
-Grasp Mechanics features, and reads the object's height as its lowest point above the
-table (``object_bottom_z``) instead of its centre's (see :data:`FULL_OBJECT_Z`). With the moving hazard (``EnvConfig.hazard = "moving"``)
-either mode ends with the person's arm (``PERSON_ENTRIES``); the full mode's obstacle
-entries then read 0 and the distance cap, as there is no plate. Values are clipped into the bounds, so a body that
-leaves the workspace (an object knocked off the table) cannot push an
-observation out of the space.
+Mode ``"paper"`` is the paper's 8-dim state (§3); mode ``"full"`` appends the Grasp
+Mechanics features, and reads the object's height as its lowest point above the table
+(``object_bottom_z``) instead of its centre's (see :data:`FULL_OBJECT_Z`). With the
+moving hazard (``EnvConfig.hazard = "moving"``) either mode ends with the person's arm
+(``PERSON_ENTRIES``); the full mode's obstacle entries then read 0 and the distance
+cap, as there is no plate. Values are clipped into the bounds, so a body that leaves
+the workspace (an object knocked off the table) cannot push an observation out of the
+space.
 """
 
 from __future__ import annotations

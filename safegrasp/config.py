@@ -308,10 +308,11 @@ PLACE_ENV = replace(
     goal_after_grip=True,
     reward=replace(LIFT_REWARD, task_precision=0.0, phase_task=True, place_height=0.15),
     validation=ValidationConfig(hold_drift=0.02),
+    grip=replace(LIFT_ENV.grip, auto_release=0.03),
 )
 """Place's recipe's env, the stage after its pick; Lift's but for: starts holding the
 object, beside the cabinet and in the air above the obstacle; a held grip that tolerates
-2 cm of drift; the task's distance paid in every phase; the goal hidden until the grip
+2 cm of drift; the fingers opening by themselves 3 cm over the shelf; the task's distance paid in every phase; the goal hidden until the grip
 (the frozen pick learned without it)."""
 PLACE_RECIPE = {
     "env": PLACE_ENV,

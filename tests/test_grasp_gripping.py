@@ -72,3 +72,16 @@ def test_auto_close_closes_in_the_grasp_phase_once_in_proximity_whatever_the_com
     assert auto.should_close(False, near, grasping=True)
     plain = AdaptiveGripper(GripConfig())
     assert not plain.should_close(False, near, grasping=True)  # off: the command decides
+
+
+def test_auto_release_opens_in_the_release_phase_once_low_over_the_goal():
+    near = np.zeros(3)
+    auto = AdaptiveGripper(GripConfig(auto_release=0.03, release_steps=1))
+    assert auto.should_close(True, near)
+    assert auto.should_close(True, near, above_goal=0.05)  # still high: the command
+    assert not auto.should_close(True, near, above_goal=0.02)
+    assert auto.should_close(True, near, above_goal=None)  # not the release phase
+    plain = AdaptiveGripper(GripConfig(release_steps=1))
+    assert plain.should_close(True, near) and plain.should_close(True, near, above_goal=0.0)
+    with pytest.raises(ValueError, match="auto_release=-0.01"):
+        GripConfig(auto_release=-0.01)

@@ -1,9 +1,11 @@
 """A scripted controller on the observation alone proves the physics holds a grasp."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
-from safegrasp.envs.scripted import run_scripted
+from safegrasp.envs.scripted import ScriptedGrasp, run_scripted
 from safegrasp.sim import OBJECT_NAMES
 
 
@@ -42,3 +44,32 @@ def test_scripted_place_carries_from_a_held_start():
         "safegrasp/PandaPlace-v0", "cube", episodes=2, seed=300, start_holding=1.0
     )
     assert result["success_rate"] == 1.0, result
+
+
+class NeverOpens:
+    """The scripted controller with its gripper command held at "close": it carries the
+    object onto the shelf and would hold it there to the end."""
+
+    def __init__(self):
+        self.inner = ScriptedGrasp("full", "place")
+
+    def reset(self):
+        self.inner.reset()
+
+    def __call__(self, obs):
+        return np.array([*self.inner(obs)[:3], 1.0])
+
+
+def test_auto_release_lets_go_over_the_goal_once_the_object_is_low():
+    from safegrasp.grasp import GripConfig
+
+    grip = GripConfig(auto_close=True, auto_release=0.03)
+    runs = {
+        release: run_scripted(
+            "safegrasp/PandaPlace-v0", "cube", episodes=2, seed=300, start_holding=1.0,
+            policy=NeverOpens(), grip=replace(grip, auto_release=release),
+        )
+        for release in (0.0, 0.03)
+    }
+    assert runs[0.0]["success_rate"] == 0.0, runs  # off: the held cube is never placed
+    assert runs[0.03]["success_rate"] == 1.0, runs

@@ -200,8 +200,9 @@ class SafeGraspEnv(gym.Env):
         self.panda.move_to(target, yaw=self._target_yaw(held, self.panda.yaw))
         close, force = bool(a[3] > 0), cfg.panda.finger_force
         if cfg.uses("adaptive"):
-            grasping = self.coordinator.name == "grasp"
-            close = self.gripper.should_close(close, self.grasp_target() - ee, grasping)
+            phase = self.coordinator.name
+            above = self.geom.center[2] - self.goal[2] if phase == "release" else None
+            close = self.gripper.should_close(close, self.grasp_target() - ee, phase == "grasp", above)
             if close:
                 force = self.gripper.force(
                     self.forces,

@@ -8,7 +8,9 @@ object. Once closing has begun it continues until the command turns to
 "open". This is the paper's "adjusts grip based on proximity" (§5.3). With
 ``auto_close`` the fingers also close by themselves, in the grasp phase, once the
 grasp point lies between them: the grasp's decision to close is then the
-gripper's, not the policy's.
+gripper's, not the policy's. With ``auto_release`` they open by themselves, in the
+release phase, once the held object is that low over its goal: the release is then
+the gripper's too.
 
 Closing on empty space uses the full bound so the fingers close fully and
 fast. Once both fingers touch, the force follows what the object needs to
@@ -54,6 +56,12 @@ class GripConfig:
     policy's command decides). A learned grasp network whose gripper mean settled below
     0 waits at the grasp point with the fingers open, its noise too small to close
     them (docs/results.md, "Fresh seeds and how they fail")."""
+    auto_release: float = 0.0
+    """Open in the release phase once the held object's centre is at most this high (m)
+    above its resting height on the goal, whatever the command (ours; 0: off, the
+    policy's command decides). A learned release network that carried the object over
+    the shelf can hold it there until the episode ends (docs/results.md, "Place's recipe
+    on fresh seeds")."""
     release_steps: int = 2
     """Consecutive "open" commands that release a closing grip (a debounce; 1: at once).
     Two: one noisy "open" sample no longer drops a grip that a learning policy holds."""
@@ -65,7 +73,8 @@ class GripConfig:
             )
         if self.release_steps < 1:
             raise ValueError(f"release_steps={self.release_steps!r} must be an integer >= 1")
-        for field in ("safety", "slip_step", "contact_threshold", "proximity_xy", "proximity_z"):
+        fields = ("safety", "slip_step", "contact_threshold", "proximity_xy", "proximity_z")
+        for field in (*fields, "auto_release"):
             if getattr(self, field) < 0:
                 raise ValueError(f"{field}={getattr(self, field)!r} must be >= 0")
 
@@ -83,14 +92,23 @@ class AdaptiveGripper:
         self.closing = False
         self.open_count = 0
 
-    def should_close(self, command: bool, offset: np.ndarray, grasping: bool = False) -> bool:
+    def should_close(
+        self,
+        command: bool,
+        offset: np.ndarray,
+        grasping: bool = False,
+        above_goal: float | None = None,
+    ) -> bool:
         """Whether the fingers close this step, given the policy's command, the
-        offset (m, world) from the end effector to the grasp point, and whether the
-        task is in its grasp phase (with ``auto_close``: a close command then)."""
+        offset (m, world) from the end effector to the grasp point, whether the
+        task is in its grasp phase (with ``auto_close``: a close command then) and, in
+        the release phase only, how high (m) the object is above its resting height on
+        the goal (with ``auto_release``: an open command once that is low enough)."""
         cfg = self.config
         off = np.asarray(offset)
         near = bool(np.hypot(off[0], off[1]) <= cfg.proximity_xy and abs(off[2]) <= cfg.proximity_z)
-        command = command or (grasping and cfg.auto_close and near)
+        releasing = above_goal is not None and 0 < cfg.auto_release and above_goal <= cfg.auto_release
+        command = (command and not releasing) or (grasping and cfg.auto_close and near)
         if not command:
             self.open_count += 1
             if self.open_count >= self.config.release_steps:

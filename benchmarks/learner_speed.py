@@ -6,9 +6,9 @@ one thread, as the update gets it on this machine's 2 cores):
     typical early stop of the runs here; the critics' 80), with the critics
     fitted beside the policy's steps (``concurrent``, the default) and one
     after the other;
-  * one rollout step (one row), direct (the networks that serve the row, run
-    once: the default) and routed (the distribution and each network routing
-    the row: the same numbers, tested).
+  * one rollout step (one row), its expert found once for the three networks
+    (the default) and by torch's ops on the row (``Router.index``: the same
+    numbers, tested).
 for the flat policy and the hierarchical one (one network per phase),
 interleaved ``--repeats`` times. Both pairs compute the same numbers to the bit;
 only the time differs.
@@ -63,8 +63,8 @@ def step_microseconds(cfg, flat: bool, variant: str, steps: int, seed: int) -> f
     torch.manual_seed(seed)
     learn = learner(cfg, flat, True, 1)
     ac, obs = learn.ac, batch_for(learn, cfg.experts[1], 1, seed)["obs"]
-    if variant == "routed":
-        ac._acting = lambda obs: None  # the distribution, and each network routing the row
+    if variant == "per row":
+        ac.pi.router.route = ac.pi.router.index  # each row's expert by torch's ops
     for _ in range(50):
         ac.step(obs)
     t0 = time.perf_counter()
@@ -88,7 +88,7 @@ def main() -> None:
     torch.set_num_threads(1)
     variants = {  # each compared with the one before it
         "update": ("one loop after the other", "concurrent"),
-        "step": ("routed", "direct"),
+        "step": ("per row", "found once"),
     }
     times: dict[tuple, list[float]] = {}
     for r in range(args.repeats):

@@ -19,8 +19,9 @@ import torch
 _UMASK = os.umask(0)
 os.umask(_UMASK)
 
-FORMAT = 1
-"""Version of the checkpoint layout; a different one is refused on load."""
+FORMAT = 2
+"""Version of the checkpoint layout; a different one is refused on load. Format 2: the
+networks' layers as stacked per-expert tensors (``algos.networks.StackedMLP``)."""
 
 
 class CheckpointError(ValueError):

@@ -23,7 +23,7 @@ from pathlib import Path
 
 import torch
 
-from safegrasp.algos import NormalizedActor, RunningNormalizer, make_actor
+from safegrasp.algos import GaussianActor, NormalizedActor, RunningNormalizer
 from safegrasp.checkpoint import CheckpointError, load_checkpoint, write_json, write_text
 from safegrasp.config import CHECKPOINT, FINAL, TrainConfig, load_config
 from safegrasp.envs.make import make_env
@@ -66,7 +66,7 @@ def load_policy(run_dir: Path) -> tuple[NormalizedActor, TrainConfig]:
         raise CheckpointError(f"{run_dir} has no {FINAL} or {CHECKPOINT} to evaluate")
     cfg = TrainConfig.from_dict(state["config"])
     obs_dim = int(state["obs_dim"])
-    actor = make_actor(
+    actor = GaussianActor(
         obs_dim, int(state["act_dim"]), cfg.ppo.hidden_sizes, cfg.ppo.log_std_init, *cfg.experts
     )
     try:

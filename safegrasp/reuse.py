@@ -50,11 +50,11 @@ def raw_column(nets: dict, obs_norm: dict, columns: list[int], eps: float = 1e-8
     mean = obs_norm["mean"].to(torch.float32)
     std = torch.sqrt(obs_norm["var"].to(torch.float32) + eps)
     for prefix in ("pi.mu", "v", "vc"):
-        w, b = nets[f"{prefix}.0.weight"].clone(), nets[f"{prefix}.0.bias"].clone()
+        w, b = nets[f"{prefix}.weight0"].clone(), nets[f"{prefix}.bias0"].clone()
         for c in columns:
-            b -= w[:, c] * mean[c] / std[c]
-            w[:, c] /= std[c]
-        nets[f"{prefix}.0.weight"], nets[f"{prefix}.0.bias"] = w, b
+            b -= w[..., c] * mean[c] / std[c]
+            w[..., c] /= std[c]
+        nets[f"{prefix}.weight0"], nets[f"{prefix}.bias0"] = w, b
     return nets
 
 

@@ -197,7 +197,7 @@ def test_the_mean_penalty_charges_only_the_excess_over_the_action_bound():
     with torch.no_grad():
         mean = ac.pi.distribution(obs).mean
         act = mean.clone()
-        ac.pi.mu[-1].bias += torch.tensor([3.0, 0.0])  # push entry 0 past the bound
+        ac.pi.mu.bias1[0] += torch.tensor([3.0, 0.0])  # push entry 0 past the bound
         shifted = ac.pi.distribution(obs).mean
     zero = torch.zeros(6)
     batch = {"obs": obs, "act": act, "logp": zero, "adv": zero, "cadv": zero}
@@ -235,16 +235,14 @@ def test_running_normaliser_matches_batch_statistics():
 
 
 def test_experts_route_each_observation_to_its_own_networks():
-    from safegrasp.algos.networks import ExpertGaussianActor
-
     torch.manual_seed(0)
     ac = ActorCritic(3, 2, (8,), -0.5, experts=3, expert_column=2)
-    assert isinstance(ac.pi, ExpertGaussianActor)
+    assert ac.pi.router.count == 3 and ac.pi.mu.weight0.shape == (3, 8, 3)
     obs = torch.tensor([[0.1, 0.2, 0.0], [0.1, 0.2, 1.0], [0.1, 0.2, 2.0]])
     before = ac.pi.distribution(obs).mean.clone()
     with torch.no_grad():  # change expert 1 only: only the second row may move
-        for p in ac.pi.mu.members[1].parameters():
-            p.add_(1.0)
+        for p in ac.pi.mu.parameters():
+            p[1].add_(1.0)
         ac.pi.log_std[1].add_(1.0)
     dist = ac.pi.distribution(obs)
     assert torch.equal(dist.mean[[0, 2]], before[[0, 2]])
@@ -255,9 +253,8 @@ def test_experts_route_each_observation_to_its_own_networks():
         assert torch.equal(ac.pi.mu(obs[i : i + 1])[0], dist.mean[i])
     # a gradient from expert 0's samples reaches expert 0 alone
     ac.v(obs[:1]).sum().backward()
-    assert ac.v.members[0][0].weight.grad.abs().sum() > 0
-    unused = ac.v.members[1][0].weight.grad
-    assert unused is None or unused.abs().sum() == 0
+    grad = ac.v.weight0.grad
+    assert grad[0].abs().sum() > 0 and grad[1:].abs().sum() == 0
     with pytest.raises(ValueError, match="expert_column=7"):
         ActorCritic(3, 2, (8,), -0.5, experts=2, expert_column=7)
 
@@ -269,12 +266,12 @@ def test_a_table_routes_several_values_to_one_expert():
     obs = torch.tensor([[0.1, 0.2, 0.0], [0.3, -0.2, 1.0], [0.1, 0.2, 2.0], [0.5, 0.5, 7.0]])
     np.testing.assert_array_equal(expert_index(obs, 2, 2, (0, 0, 1)), [0, 0, 1, 1])
     ac = ActorCritic(3, 2, (8,), -0.5, experts=2, expert_column=2, expert_table=(0, 0, 1))
-    assert len(ac.pi.mu.members) == 2 and ac.pi.log_std.shape == (2, 2)
+    assert ac.pi.router.count == 2 and ac.pi.log_std.shape == (2, 2)
     mean = ac.pi.distribution(obs).mean
     with torch.no_grad():
         for k, rows in ((0, [0, 1]), (1, [2, 3])):  # values 0 and 1: expert 0; 2 (and up): 1
-            assert torch.allclose(ac.pi.mu.members[k](obs[rows]), mean[rows])
-            assert torch.allclose(ac.v.members[k](obs[rows]), ac.v(obs)[rows])
+            assert torch.allclose(ac.pi.mu(obs[rows], k), mean[rows])
+            assert torch.allclose(ac.v(obs[rows], k), ac.v(obs)[rows])
     learner = PPOLagrangian(3, 2, "cppo", PPOConfig(hidden_sizes=(8,)), 2, 2, (0, 0, 1))
     np.testing.assert_array_equal(learner.adv_groups(obs.numpy()), [0, 0, 1, 1])
     with pytest.raises(ValueError, match=r"expert_table=\[0, 2\] must name each of 2"):
@@ -282,37 +279,35 @@ def test_a_table_routes_several_values_to_one_expert():
 
 
 @pytest.mark.parametrize("experts", [1, 3])
-def test_a_rollout_step_gives_what_the_distribution_and_routed_networks_give(monkeypatch, experts):
-    """A step whose rows one set of networks serves (a flat policy's, or one expert's)
-    runs them directly and takes the Gaussian's sample and log-likelihood without a
-    ``Normal``; the actions drawn, their log-probabilities and the values are those of
-    the distribution and of routing the rows through each network, to the bit."""
+def test_a_rollout_step_gives_what_the_distribution_and_per_row_routing_give(experts):
+    """A step finds its rows' experts once (one expert for all of them: a flat policy, one
+    expert's batch, one row read in Python) and takes the Gaussian's sample and
+    log-likelihood without a ``Normal``; the actions drawn, their log-probabilities and
+    the values are those of the distribution and of routing each row on its own, to the
+    bit."""
     ac = ActorCritic(3, 2, (8,), -0.5, experts=experts, expert_column=2)
     with torch.no_grad():
         rows = torch.tensor([[-0.5, -0.4], [-1.0, 0.2], [0.1, -2.0]])
-        ac.pi.log_std.copy_(rows if experts > 1 else rows[1])
-    obs = torch.randn(64, 3, generator=torch.Generator().manual_seed(2))
-    obs[:, 2] = 1.0  # all in expert 1
+        ac.pi.log_std.copy_(rows if experts > 1 else rows[1:2])
+    one = torch.randn(64, 3, generator=torch.Generator().manual_seed(2))
+    one[:, 2] = 1.0  # all in expert 1
     mixed = torch.tensor([[0.1, 0.2, 1.0], [0.3, -0.2, 2.0]])
-    assert ac._acting(obs) is not None and ac._acting(obs[:1]) is not None
-    assert (ac._acting(mixed) is None) == (experts > 1)
-    out = {}
-    for route in ("direct", "routed"):
-        if route == "routed":
-            monkeypatch.setattr(ActorCritic, "_acting", lambda self, obs: None)
+    singles = [torch.tensor([[0.3, -0.1, v]]) for v in (-2.0, 0.5, 1.5, 2.5, 9.0)]
+    assert isinstance(ac.pi.router.route(one), int)
+    assert isinstance(ac.pi.router.route(mixed), int) == (experts == 1)
+    for obs in (one, one[:1], mixed, *singles):
         torch.manual_seed(4)
-        out[route] = [*ac.step(obs), *ac.step(obs[:1]), *ac.step(obs, True), *ac.values(obs)]
-    assert all(torch.equal(a, b) for a, b in zip(out["direct"], out["routed"], strict=True))
-    monkeypatch.undo()
-    for value in (-2.0, 0.5, 1.5, 2.5, 9.0):  # one row, its expert found in Python
-        row = torch.tensor([[0.3, -0.1, value]])
-        for route in ("direct", "routed"):
-            with monkeypatch.context() as patch:
-                if route == "routed":
-                    patch.setattr(ActorCritic, "_acting", lambda self, obs: None)
-                torch.manual_seed(5)
-                out[route] = [*ac.step(row), *ac.values(row)]
-        assert all(torch.equal(a, b) for a, b in zip(*out.values(), strict=True)), value
+        act, logp, v, vc = ac.step(obs)
+        torch.manual_seed(4)
+        with torch.no_grad():
+            dist = ac.pi.distribution(obs)
+            assert torch.equal(act, dist.sample())
+            assert torch.equal(logp, dist.log_prob(act).sum(-1))
+            assert torch.equal(ac.step(obs, True)[0], dist.mean)
+            per_row = ac.pi.router.index(obs)  # a tensor: each row routed on its own
+            assert torch.equal(v, ac.v(obs, per_row).squeeze(-1))
+            assert torch.equal(vc, ac.vc(obs, per_row).squeeze(-1))
+            assert all(torch.equal(a, b) for a, b in zip(ac.values(obs), (v, vc), strict=True))
 
 
 @pytest.mark.parametrize("table", [(), (0, 0, 1, 2)])
@@ -407,7 +402,7 @@ def test_cloning_fits_the_mean_to_the_demonstrations_and_leaves_the_rest():
     learner.freeze_experts([0])
     obs = torch.cat([torch.randn(200, 2), torch.ones(200, 1)], 1)  # all rows: expert 1
     act = torch.tanh(obs[:, :2] @ torch.tensor([[1.0, -0.5], [0.5, 1.0]]))
-    frozen = [p.clone() for p in learner.ac.pi.mu.members[0].parameters()]
+    frozen = [p[0].clone() for p in learner.ac.pi.mu.parameters()]
     critic = [p.clone() for p in learner.ac.v.parameters()]
     log_std = learner.ac.pi.log_std.clone()
     before, after = learner.clone(obs, act, iters=300, lr=1e-2)
@@ -416,7 +411,7 @@ def test_cloning_fits_the_mean_to_the_demonstrations_and_leaves_the_rest():
         assert ((learner.ac.pi.distribution(obs).mean - act) ** 2).sum(-1).mean() == pytest.approx(
             after
         )
-    assert unchanged(frozen, learner.ac.pi.mu.members[0].parameters())
+    assert unchanged(frozen, [p[0] for p in learner.ac.pi.mu.parameters()])
     assert unchanged(critic, learner.ac.v.parameters())
     assert torch.equal(log_std, learner.ac.pi.log_std)
     with pytest.raises(ValueError, match="200 and 3"):
@@ -559,3 +554,37 @@ def test_the_demonstrations_weight_pulls_every_update_towards_them():
 def unchanged(before, params) -> bool:
     """Whether every tensor of ``params`` still equals its copy in ``before``."""
     return all(torch.equal(a, b) for a, b in zip(before, params, strict=True))
+
+
+def test_a_rollout_step_sees_every_change_of_the_stacked_weights():
+    """The rollout's per-expert views of the stacked weights follow the optimiser's steps,
+    ``load_state_dict``, pickling (a worker's copy) and new storages (``.double()``)."""
+    import pickle
+
+    torch.manual_seed(0)
+    ac = ActorCritic(3, 2, (8,), -0.5, experts=2, expert_column=2)
+    x = torch.tensor([[0.1, 0.2, 1.0]])
+
+    def fresh(net):  # with gradients on: sliced anew, no views
+        return net(x, 1).detach().squeeze(-1)
+
+    before = ac.values(x)[0]
+    opt = torch.optim.Adam(ac.v.parameters(), lr=0.1)
+    ac.v(x).sum().backward()
+    opt.step()
+    after = ac.values(x)[0]
+    assert not torch.equal(before, after) and torch.equal(after, fresh(ac.v))
+    other = ActorCritic(3, 2, (8,), -0.5, experts=2, expert_column=2)
+    other.values(x)  # its views made before the load
+    other.load_state_dict(ac.state_dict())
+    copy = pickle.loads(pickle.dumps(ac))
+    for net in (other, copy):
+        with torch.no_grad():
+            net.v.bias1.add_(1.0)
+        assert torch.allclose(net.values(x)[0], after + 1.0)
+        assert torch.equal(net.step(x, True)[0], fresh(net.pi.mu))
+    ac.double()  # new storages
+    x = x.double()
+    assert (
+        torch.allclose(ac.values(x)[0], after.double()) and ac.values(x)[0].dtype == torch.float64
+    )

@@ -63,13 +63,13 @@ def test_only_the_phases_that_start_fresh_are_fitted():
     cfg = _config("unused", policy="hierarchical", max_ep_len=40, demos=1)
     cfg = cfg.with_env(task="place", start_holding=1.0)
     learner = PPOLagrangian(*_dims(cfg), cfg.algo, cfg.ppo, *cfg.experts)
-    reused = [p.clone() for p in learner.ac.pi.mu.members[0].parameters()]  # not frozen
+    reused = [p[0].clone() for p in learner.ac.pi.mu.parameters()]  # not frozen
     out, (obs, act) = clone_demos(
         cfg, learner, cfg.normalizer(_dims(cfg)[0]), ["approach", "grasp"]
     )
     assert 0 < out["rows_fitted"] == len(obs) == len(act) <= out["steps"]
     assert set(np.round(obs[:, cfg.experts[1]]).astype(int)) <= {3, 4}  # carry, release
-    assert unchanged(reused, learner.ac.pi.mu.members[0].parameters())
+    assert unchanged(reused, [p[0] for p in learner.ac.pi.mu.parameters()])
     with pytest.raises(ValueError, match="reached none of the phases"):
         clone_demos(cfg, learner, None, list(PHASES))
 
@@ -91,8 +91,7 @@ def test_the_phases_a_run_reuses_are_not_cloned_even_when_they_learn(tmp_path):
     cloned = json.loads((tmp_path / "place" / "demos.json").read_text())
     assert 0 < cloned["rows_fitted"] < cloned["steps"]  # the carry's and release's rows
     end = load_checkpoint(tmp_path / "place" / "checkpoint.pt")["learner"]["ac"]
-    for k in (0, 1, 2):
-        assert torch.equal(end[f"pi.mu.members.{k}.0.weight"], lift[f"pi.mu.members.{k}.0.weight"])
+    assert torch.equal(end["pi.mu.weight0"][:3], lift["pi.mu.weight0"][:3])
 
 
 def _dims(cfg):

@@ -222,7 +222,6 @@ def _lift_config(run_dir, epochs, policy="hierarchical"):
 
 
 def test_a_hierarchical_run_saves_loads_and_resumes_like_a_flat_one(tmp_path):
-    from safegrasp.algos.networks import ExpertGaussianActor
     from safegrasp.evaluate import load_policy, run_episodes
 
     train(_lift_config(tmp_path / "full", 3), progress=False)
@@ -231,7 +230,7 @@ def test_a_hierarchical_run_saves_loads_and_resumes_like_a_flat_one(tmp_path):
     full = (tmp_path / "full" / "progress.csv").read_text()
     assert full == (tmp_path / "part" / "progress.csv").read_text()
     policy, cfg = load_policy(tmp_path / "full")
-    assert isinstance(policy.actor, ExpertGaussianActor) and policy.actor.log_std.shape == (3, 4)
+    assert policy.actor.router.count == 3 and policy.actor.log_std.shape == (3, 4)
     assert policy.normalizer.passthrough == [cfg.experts[1]]
     assert len(run_episodes(policy, cfg, "cube", episodes=1, seed=0)) == 1
 
@@ -288,34 +287,22 @@ def test_a_place_run_reuses_the_phase_networks_of_a_lift_run(tmp_path):
         "lift",
     ]
     mine, theirs = learner.ac.state_dict(), lift["learner"]["ac"]
-    for k in (0, 1, 2):  # copied, actor and both critics
-        for key in (
-            f"pi.mu.members.{k}.0.weight",
-            f"v.members.{k}.2.bias",
-            f"vc.members.{k}.0.weight",
-        ):
-            assert torch.equal(mine[key], theirs[key])
-    for k in (3, 4):  # carry and release: Lift has none, they stay as they were
-        assert torch.equal(
-            mine[f"pi.mu.members.{k}.0.weight"], fresh[f"pi.mu.members.{k}.0.weight"]
-        )
+    for key in ("pi.mu.weight0", "v.bias2", "vc.weight0"):  # the actor and both critics
+        assert torch.equal(mine[key][:3], theirs[key])  # copied
+        assert torch.equal(mine[key][3:], fresh[key][3:])  # carry, release: Lift has none
     assert torch.equal(mine["pi.log_std"][:3], theirs["pi.log_std"])
     assert torch.equal(mine["pi.log_std"][3:], fresh["pi.log_std"][3:])
     assert np.array_equal(norm.mean, lift["obs_norm"]["mean"])
     train(place, progress=False)  # and the run starts from them, and trains them on
-    key = "pi.mu.members.0.0.weight"  # the approach: every episode begins in it
-    assert not torch.equal(
-        load_checkpoint(tmp_path / "place" / "final.pt")["actor"][key[3:]], theirs[key]
-    )
+    final = load_checkpoint(tmp_path / "place" / "final.pt")["actor"]  # the approach:
+    assert not torch.equal(final["mu.weight0"][0], theirs["pi.mu.weight0"][0])  # every episode
     frozen = replace(place, run_dir=str(tmp_path / "frozen"), freeze_reused=True, epochs=2)
     train(frozen, progress=False)
     train(replace(frozen, epochs=3), resume=True, progress=False)  # frozen when resumed too
     end = load_checkpoint(tmp_path / "frozen" / "checkpoint.pt")
     assert int(end["epoch"]) == 3
-    for k in (0, 1, 2):
-        assert torch.equal(
-            end["learner"]["ac"][f"pi.mu.members.{k}.2.bias"], theirs[f"pi.mu.members.{k}.2.bias"]
-        )
+    for key in ("pi.mu.bias2", "pi.mu.weight0"):
+        assert torch.equal(end["learner"]["ac"][key][:3], theirs[key][:3])
     assert torch.equal(end["learner"]["ac"]["pi.log_std"][:3], theirs["pi.log_std"])
     fixed = end["obs_norm"]["fixed"]  # the frozen phases' inputs: scaled as in Lift
     assert torch.equal(fixed["mean"], lift["obs_norm"]["mean"]) and fixed["values"] == [0, 1, 2]
@@ -338,9 +325,9 @@ def test_a_place_run_reuses_the_phase_networks_of_a_lift_run(tmp_path):
         for k in (0, 1, 2):
             o = torch.as_tensor(norm(obs))
             want = flat_learner.ac.pi.mu(torch.as_tensor(flat_norm(obs)))
-            assert torch.allclose(learner.ac.pi.mu.members[k](o), want, atol=1e-5)
+            assert torch.allclose(learner.ac.pi.mu(o, k), want, atol=1e-5)
             want = flat_learner.ac.vc(torch.as_tensor(flat_norm(obs)))
-            assert torch.allclose(learner.ac.vc.members[k](o), want, atol=1e-5)
+            assert torch.allclose(learner.ac.vc(o, k), want, atol=1e-5)
     with pytest.raises(ValueError, match="needs policy='hierarchical'"):
         replace(place, policy="flat")
 

@@ -66,8 +66,13 @@ def test_auto_release_lets_go_over_the_goal_once_the_object_is_low():
     grip = GripConfig(auto_close=True, auto_release=0.03)
     runs = {
         release: run_scripted(
-            "safegrasp/PandaPlace-v0", "cube", episodes=2, seed=300, start_holding=1.0,
-            policy=NeverOpens(), grip=replace(grip, auto_release=release),
+            "safegrasp/PandaPlace-v0",
+            "cube",
+            episodes=2,
+            seed=300,
+            start_holding=1.0,
+            policy=NeverOpens(),
+            grip=replace(grip, auto_release=release),
         )
         for release in (0.0, 0.03)
     }

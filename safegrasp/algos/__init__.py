@@ -8,7 +8,7 @@ from safegrasp.algos.buffer import RolloutBuffer, compute_gae
 from safegrasp.algos.config import ALGOS, PPOConfig
 from safegrasp.algos.cpo import CPO
 from safegrasp.algos.lagrange import FrozenPenalty, Lagrange, PIDLagrange
-from safegrasp.algos.networks import ActorCritic, GaussianActor, make_actor
+from safegrasp.algos.networks import ActorCritic, GaussianActor
 from safegrasp.algos.normalizer import NormalizedActor, RunningNormalizer
 from safegrasp.algos.ppo import PPOLagrangian, policy_loss
 from safegrasp.algos.registry import LEARNERS, Learner, make_learner
@@ -29,7 +29,6 @@ __all__ = [
     "RolloutBuffer",
     "RunningNormalizer",
     "compute_gae",
-    "make_actor",
     "make_learner",
     "policy_loss",
 ]

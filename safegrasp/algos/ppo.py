@@ -37,7 +37,7 @@ import torch
 
 from safegrasp.algos.config import ALGOS, KL_STOP_FACTOR, MEAN_LIMIT, PID_EMA, PID_MAX, PPOConfig
 from safegrasp.algos.lagrange import FrozenPenalty, Lagrange, PIDLagrange
-from safegrasp.algos.networks import ActorCritic, expert_index
+from safegrasp.algos.networks import ActorCritic
 
 
 def policy_loss(
@@ -167,25 +167,22 @@ class PPOLagrangian:
 
     def freeze_experts(self, experts: list[int]) -> None:
         """Keep the policy of each of ``experts`` (their mean networks and log stds) as it
-        is: the update no longer changes them; their critics still learn."""
+        is: their gradients are masked to zero, so the update no longer changes them
+        (Adam's step on a gradient that was always zero is zero); their critics still learn."""
         pi = self.ac.pi
-        if not hasattr(pi.mu, "members"):
+        if pi.router.count == 1:
             raise ValueError("freeze_experts needs expert networks (experts > 1)")
-        mask = torch.ones_like(pi.log_std)
-        for k in experts:
-            pi.mu.members[k].requires_grad_(False)
-            mask[k] = 0.0
-        pi.log_std.register_hook(lambda grad: grad * mask)
+        for param in pi.parameters():  # each (count, ...): one slice per expert
+            mask = torch.ones(param.shape[0], *[1] * (param.dim() - 1))
+            mask[experts] = 0.0
+            param.register_hook(lambda grad, mask=mask: grad * mask)
 
     def adv_groups(self, obs: np.ndarray) -> np.ndarray | None:
         """The groups :meth:`RolloutBuffer.finish` standardises advantages within, for
         observations ``obs`` (..., obs_dim): each row's expert network, or None (the
         whole batch) for a policy of one network."""
-        pi = self.ac.pi
-        if not hasattr(pi.mu, "members"):
-            return None
-        count = len(pi.mu.members)
-        return expert_index(torch.as_tensor(obs), pi.mu.column, count, pi.mu.table).numpy()
+        router = self.ac.pi.router
+        return None if router.count == 1 else router.index(torch.as_tensor(obs)).numpy()
 
     @property
     def penalty(self) -> float:
@@ -203,8 +200,7 @@ class PPOLagrangian:
                 f"clone needs as many actions as observations, >= 1; got "
                 f"{obs.shape[0]} and {act.shape[0]}"
             )
-        params = [p for p in self.ac.pi.mu.parameters() if p.requires_grad]
-        opt = torch.optim.Adam(params, lr=lr)
+        opt = torch.optim.Adam(self.ac.pi.mu.parameters(), lr=lr)
         with torch.no_grad():
             before = float(demo_error(self.ac, obs, act))
         for _ in range(iters):

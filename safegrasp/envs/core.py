@@ -202,7 +202,9 @@ class SafeGraspEnv(gym.Env):
         if cfg.uses("adaptive"):
             phase = self.coordinator.name
             above = self.geom.center[2] - self.goal[2] if phase == "release" else None
-            close = self.gripper.should_close(close, self.grasp_target() - ee, phase == "grasp", above)
+            close = self.gripper.should_close(
+                close, self.grasp_target() - ee, phase == "grasp", above
+            )
             if close:
                 force = self.gripper.force(
                     self.forces,

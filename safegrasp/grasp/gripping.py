@@ -107,7 +107,9 @@ class AdaptiveGripper:
         cfg = self.config
         off = np.asarray(offset)
         near = bool(np.hypot(off[0], off[1]) <= cfg.proximity_xy and abs(off[2]) <= cfg.proximity_z)
-        releasing = above_goal is not None and 0 < cfg.auto_release and above_goal <= cfg.auto_release
+        releasing = (
+            above_goal is not None and 0 < cfg.auto_release and above_goal <= cfg.auto_release
+        )
         command = (command and not releasing) or (grasping and cfg.auto_close and near)
         if not command:
             self.open_count += 1

@@ -60,10 +60,12 @@ class NeverOpens:
         return np.array([*self.inner(obs)[:3], 1.0])
 
 
-def test_auto_release_lets_go_over_the_goal_once_the_object_is_low():
-    from safegrasp.grasp import GripConfig
+def test_place_s_recipe_lets_go_over_the_goal_once_the_object_is_low():
+    """Place's recipe opens the fingers by themselves over the shelf (``auto_release``):
+    a controller that never commands "open" places the cube with it, never without."""
+    from safegrasp.config import PLACE_ENV
 
-    grip = GripConfig(auto_close=True, auto_release=0.03)
+    assert PLACE_ENV.grip.auto_release > 0
     runs = {
         release: run_scripted(
             "safegrasp/PandaPlace-v0",
@@ -72,9 +74,9 @@ def test_auto_release_lets_go_over_the_goal_once_the_object_is_low():
             seed=300,
             start_holding=1.0,
             policy=NeverOpens(),
-            grip=replace(grip, auto_release=release),
+            grip=replace(PLACE_ENV.grip, auto_release=release),
         )
-        for release in (0.0, 0.03)
+        for release in (0.0, PLACE_ENV.grip.auto_release)
     }
     assert runs[0.0]["success_rate"] == 0.0, runs  # off: the held cube is never placed
-    assert runs[0.03]["success_rate"] == 1.0, runs
+    assert runs[PLACE_ENV.grip.auto_release]["success_rate"] == 1.0, runs

@@ -312,8 +312,9 @@ PLACE_ENV = replace(
 )
 """Place's recipe's env, the stage after its pick; Lift's but for: starts holding the
 object, beside the cabinet and in the air above the obstacle; a held grip that tolerates
-2 cm of drift; the fingers opening by themselves 3 cm over the shelf; the task's distance paid in every phase; the goal hidden until the grip
-(the frozen pick learned without it)."""
+2 cm of drift; the fingers opening by themselves 3 cm over the shelf; the task's
+distance paid in every phase; the goal hidden until the grip (the frozen pick learned
+without it)."""
 PLACE_RECIPE = {
     "env": PLACE_ENV,
     "max_ep_len": 150,

@@ -279,7 +279,7 @@ class ActorCritic(nn.Module):
         log-likelihood are taken as :class:`~torch.distributions.Normal` takes them,
         without building one (the same results to the bit, tested)."""
         pi, route = self.pi, self.router.route(obs)
-        mean, std = pi.mu.forward(obs, route), pi.log_std[route].exp()
+        mean, std = pi.mu.forward(obs, route), pi.std(route)
         act = mean if deterministic else torch.normal(mean, std.expand_as(mean))
         logp = normal_log_prob(act, mean, std).sum(-1)
         v, vc = self.v.forward(obs, route), self.vc.forward(obs, route)

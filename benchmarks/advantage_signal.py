@@ -17,6 +17,7 @@ positive; docs/results.md, "The carry's critic", is what it found on Place.
 from __future__ import annotations
 
 import argparse
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -44,7 +45,8 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0, help="torch seed of the epoch's noise")
     args = parser.parse_args()
     state = load_checkpoint(args.run / CHECKPOINT)
-    cfg = TrainConfig.from_dict({**state["config"], "vector": "sync"})
+    cfg = TrainConfig.from_dict(state["config"])
+    cfg = replace(cfg, runtime=replace(cfg.runtime, vector="sync"))
     if cfg.env.obs_mode != "full" or not cfg.normalize_obs:
         raise SystemExit(f"{args.run}: needs a run with obs_mode full and normalize_obs")
     obs_dim, act_dim = int(state["obs_dim"]), int(state["act_dim"])
@@ -54,7 +56,8 @@ def main() -> None:
     norm.load_state_dict(state["obs_norm"])
     envs = _make_vector(cfg)
     torch.manual_seed(args.seed)
-    buf = RolloutBuffer(cfg.steps_per_epoch // cfg.num_envs, cfg.num_envs, obs_dim, act_dim)
+    n = cfg.runtime.num_envs
+    buf = RolloutBuffer(cfg.steps_per_epoch // n, n, obs_dim, act_dim)
     totals = {"steps": 0, "cost": 0.0, "faults": 0}
     collect_epoch(cfg, envs, learner.ac, buf, int(state["epoch"]), totals, norm)
     envs.close()

@@ -293,7 +293,8 @@ def main() -> None:
     if args.task:
         keys = merged_tables(keys, {"env": {"task": args.task}})
     base = TrainConfig.from_dict(keys)
-    base = replace(base, policy=args.policy or base.policy, vector=args.vector or base.vector)
+    runtime = replace(base.runtime, vector=args.vector or base.runtime.vector)
+    base = replace(base, policy=args.policy or base.policy, runtime=runtime)
     objects = list(OBJECT_NAMES) if "all" in args.objects else args.objects
     table = {}
     for algo in [] if args.speed_only else args.algos:
@@ -363,7 +364,8 @@ def pct(rs: list[dict], key: str) -> str:
 def env_alone(base: TrainConfig, seed: int, budget: int) -> float:
     """Steps/s of the training envs alone, 2 asynchronous workers on random actions and
     no learner: what a learner that cost nothing would reach (the speed ratios' bound)."""
-    envs = _make_vector(replace(base, num_envs=2, vector="async"))  # the runner's own
+    runtime = replace(base.runtime, num_envs=2, vector="async")
+    envs = _make_vector(replace(base, runtime=runtime))  # the runner's own
     try:
         envs.reset(seed=seed)
         envs.action_space.seed(seed)
@@ -384,7 +386,7 @@ def speed_ratio(base: TrainConfig, budget: int, repeats: int) -> dict | None:
     without stable-baselines3."""
     import tempfile
 
-    modes = {"async": {"vector": "async"}, "workers": {"vector": "workers"}}
+    modes = {m: replace(base.runtime, vector=m, tensorboard=False) for m in ("async", "workers")}
     theirs, bare = [], []
     mine: dict[str, list[float]] = {m: [] for m in modes}
     for r in range(repeats):
@@ -392,7 +394,7 @@ def speed_ratio(base: TrainConfig, budget: int, repeats: int) -> dict | None:
         if s is None:
             return None
         theirs.append(s["sps"])
-        for mode, options in modes.items():
+        for mode, runtime in modes.items():
             with tempfile.TemporaryDirectory() as tmp:
                 cfg = replace(
                     base,
@@ -400,8 +402,7 @@ def speed_ratio(base: TrainConfig, budget: int, repeats: int) -> dict | None:
                     seed=r,
                     epochs=budget // 1000,
                     run_dir=tmp,
-                    tensorboard=False,
-                    **options,
+                    runtime=runtime,
                 )
                 train(cfg, progress=False)  # timed as SB3's learn(): its envs made already
                 epochs = read_csv(Path(tmp) / "timing.csv")

@@ -61,7 +61,7 @@ def one_repeat(cfg: TrainConfig, epochs: int, seed: int) -> dict[str, float]:
         wall = time.perf_counter() - t0
     finally:
         worker.close()
-    steps = epochs * (cfg.steps_per_epoch // cfg.num_envs)
+    steps = epochs * (cfg.steps_per_epoch // cfg.runtime.num_envs)
     totals["vector env"] -= totals["env"]  # the wrapper's own share
     rest = wall - totals["vector env"] - totals["env"] - totals["policy step"]
     return {**{k: v / steps * 1e6 for k, v in totals.items()}, "the rest": rest / steps * 1e6}

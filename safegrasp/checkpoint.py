@@ -19,9 +19,10 @@ import torch
 _UMASK = os.umask(0)
 os.umask(_UMASK)
 
-FORMAT = 2
-"""Version of the checkpoint layout; a different one is refused on load. Format 2: the
-networks' layers as stacked per-expert tensors (``algos.networks.StackedMLP``)."""
+FORMAT = 3
+"""Version of the checkpoint layout; a different one is refused on load. Format 3: the
+networks' layers as stacked per-expert tensors (``algos.networks.StackedMLP``), the
+config with its ``runtime`` and ``demos`` tables."""
 
 
 class CheckpointError(ValueError):

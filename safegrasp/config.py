@@ -60,10 +60,79 @@ real Panda's speed limits, ``PandaConfig``'s default)."""
 
 
 @dataclass(frozen=True)
+class RuntimeConfig:
+    """How a run uses the machine. ``num_envs`` and ``vector`` change its numbers
+    (another split of the epoch's steps, another stream of resets); ``tensorboard`` and
+    ``torch_threads`` do not, and a resumed run may change them."""
+
+    num_envs: int = 2
+    """Parallel environments (one per core here); must divide steps_per_epoch."""
+    vector: str = "workers"
+    """workers (each worker process runs its env's share of the epoch with a copy of the
+    policy), async (one worker process per env, stepped in lockstep) or sync (all in
+    this process; the same run as async); see ``safegrasp.rollout``."""
+    tensorboard: bool = True
+    """Also write TensorBoard events under run_dir/tb."""
+    torch_threads: int = 0
+    """Threads for torch's ops in each of the update's loops; 0: the cores the env workers
+    leave (``async``), or all of them (``sync``, ``workers``), halved for the update's
+    two concurrent loops; sweeps set it."""
+
+    def __post_init__(self) -> None:
+        if self.vector not in VECTORS:
+            raise ValueError(
+                f"runtime.vector={self.vector!r}; allowed: {', '.join(map(repr, VECTORS))}"
+            )
+        if not (isinstance(self.num_envs, int) and self.num_envs >= 1):
+            raise ValueError(f"runtime.num_envs={self.num_envs!r} must be an integer >= 1")
+        if not (isinstance(self.torch_threads, int) and self.torch_threads >= 0):
+            raise ValueError(
+                f"runtime.torch_threads={self.torch_threads!r} must be an integer >= 0"
+            )
+
+
+@dataclass(frozen=True)
+class DemosConfig:
+    """Behaviour cloning from the scripted controller before the first epoch
+    (:mod:`safegrasp.demos`; safegrasp envs with obs_mode full): ``episodes`` of it run
+    in the training envs, the policy's mean fitted to its actions, then ``critic_warmup``
+    epochs in which only the critics learn, and every later policy update also descends
+    ``weight`` times the squared error to the demonstrated actions. Their steps and cost
+    count as the run's."""
+
+    episodes: int = 0
+    """Demonstration episodes (0: no cloning)."""
+    noise: FileOnly[float] = 0.2
+    """Noise (std, action units) on the actions the demonstrations execute; the labels
+    are the controller's noise-free actions."""
+    iters: FileOnly[int] = 2000
+    """Full-batch Adam steps of the cloning."""
+    weight: FileOnly[float] = 1.0
+    """Weight of the demonstrations' squared error in every later policy update (DAPG's
+    term, constant: with the cloning alone Place's release learned to hover)."""
+    critic_warmup: FileOnly[int] = 5
+    """Epochs after the cloning in which only the critics (and the multiplier) learn."""
+
+    def __post_init__(self) -> None:
+        for name in ("episodes", "critic_warmup"):
+            value = getattr(self, name)
+            if not (isinstance(value, int) and value >= 0):
+                raise ValueError(f"demos.{name}={value!r} must be an integer >= 0")
+        if not (isinstance(self.iters, int) and self.iters >= 1):
+            raise ValueError(f"demos.iters={self.iters!r} must be an integer >= 1")
+        for name in ("noise", "weight"):
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and value >= 0):
+                raise ValueError(f"demos.{name}={value!r} must be a number >= 0")
+
+
+@dataclass(frozen=True)
 class TrainConfig:
     """One training run; the defaults are Lift's recipe. The environment's settings are
     one :class:`~safegrasp.envs.EnvConfig` (``env``), the learner's one
-    :class:`~safegrasp.algos.PPOConfig` (``ppo``)."""
+    :class:`~safegrasp.algos.PPOConfig` (``ppo``), the behaviour cloning's one
+    :class:`DemosConfig` (``demos``) and the machine's one :class:`RuntimeConfig`
+    (``runtime``); the top-level fields say what is trained, for how long, where."""
 
     algo: str = "cppo"
     """ppo, cppo (PPO-Lagrangian, the paper's cPPO), pid (PID-Lagrangian) or cpo."""
@@ -83,22 +152,12 @@ class TrainConfig:
     """Environment steps per epoch over all envs (paper: 1000)."""
     max_ep_len: int = 100
     """Episode cap, steps (paper: 500)."""
-    num_envs: int = 2
-    """Parallel environments (one per core here); must divide steps_per_epoch."""
-    vector: str = "workers"
-    """workers (each worker process runs its env's share of the epoch with a copy of the
-    policy), async (one worker process per env, stepped in lockstep) or sync (all in
-    this process); see ``safegrasp.rollout``."""
     run_dir: str = ""
     """Output directory; empty means runs/<algo>-<object>-s<seed>."""
     ppo: PPOConfig = field(default_factory=lambda: RECIPE_PPO)
     """Learner hyperparameters."""
-    tensorboard: bool = True
-    """Also write TensorBoard events under run_dir/tb."""
-    torch_threads: int = 0
-    """Threads for torch's ops in each of the update's loops; 0: the cores the env workers
-    leave (``async``), or all of them (``sync``, ``workers``), halved for the update's
-    two concurrent loops; sweeps set it."""
+    runtime: RuntimeConfig = RuntimeConfig()
+    """How the run uses the machine (``--runtime.num-envs``, ``[runtime]``)."""
     normalize_obs: bool = True
     """Normalise observations with running statistics (kept in the checkpoint); the paper
     does not. Entries that never varied in training (the training object's sizes) are
@@ -107,13 +166,9 @@ class TrainConfig:
     """flat (one network) or hierarchical (one network per phase, chosen by the
     coordinator's phase; needs the full observation; ``env.phase_rewards`` pays each
     phase its own reward terms)."""
-    demos: int = 0
-    """Behaviour cloning first (0: off): episodes of the scripted controller, run in the
-    training envs, whose actions the policy's mean is fitted to before the first epoch;
-    then ``CRITIC_WARMUP`` epochs train only the critics, and every later policy update
-    also descends the squared error to the demonstrated actions, weighted
-    ``DEMO_WEIGHT`` (:mod:`safegrasp.demos`; safegrasp envs, obs_mode full). Their steps
-    and cost count as the run's."""
+    demos: DemosConfig = DemosConfig()
+    """Behaviour cloning from the scripted controller first (``--demos.episodes``,
+    ``[demos]``; off by default, on in Place's recipe)."""
     check_stages: FileOnly[bool] = True
     """Check each stage's policy after training and train a stage that did not learn
     again on a new seed stream (``safegrasp.stages``); off for a setting that is run to
@@ -137,26 +192,27 @@ class TrainConfig:
                 f"gym_id={self.gym_id!r}: a safegrasp env is chosen by env.task "
                 f"({task_of(self.gym_id)!r}), not by gym_id"
             )
-        if self.vector not in VECTORS:
-            raise ValueError(f"vector={self.vector!r}; allowed: {', '.join(map(repr, VECTORS))}")
-        if not (isinstance(self.torch_threads, int) and self.torch_threads >= 0):
-            raise ValueError(f"torch_threads={self.torch_threads!r} must be an integer >= 0")
-        if not (isinstance(self.demos, int) and self.demos >= 0):
-            raise ValueError(f"demos={self.demos!r} must be an integer >= 0")
-        if self.demos and self.algo == "cpo":
-            raise ValueError(f"demos={self.demos}: CPO has no behaviour-cloning term (use cppo)")
-        full = not self.gym_id and self.env.obs_mode == "full"
-        if self.demos and not full:
+        for name, kind in (("runtime", RuntimeConfig), ("demos", DemosConfig)):
+            if not isinstance(getattr(self, name), kind):
+                raise ValueError(f"{name}={getattr(self, name)!r} must be a {kind.__name__}")
+        demos = self.demos.episodes
+        if demos and self.algo == "cpo":
             raise ValueError(
-                f"demos={self.demos} needs a safegrasp env with obs_mode='full' (the scripted "
-                f"controller reads it); got {self._env_name()}"
+                f"demos.episodes={demos}: CPO has no behaviour-cloning term (use cppo)"
             )
-        for name in ("epochs", "steps_per_epoch", "max_ep_len", "num_envs"):
+        full = not self.gym_id and self.env.obs_mode == "full"
+        if demos and not full:
+            raise ValueError(
+                f"demos.episodes={demos} needs a safegrasp env with obs_mode='full' (the "
+                f"scripted controller reads it); got {self._env_name()}"
+            )
+        for name in ("epochs", "steps_per_epoch", "max_ep_len"):
             if not (isinstance(getattr(self, name), int) and getattr(self, name) >= 1):
                 raise ValueError(f"{name}={getattr(self, name)!r} must be an integer >= 1")
-        if self.steps_per_epoch % self.num_envs:
+        if self.steps_per_epoch % self.runtime.num_envs:
             raise ValueError(
-                f"steps_per_epoch={self.steps_per_epoch} must be a multiple of num_envs={self.num_envs}"
+                f"steps_per_epoch={self.steps_per_epoch} must be a multiple of "
+                f"runtime.num_envs={self.runtime.num_envs}"
             )
         if self.policy not in POLICIES:
             raise ValueError(f"policy={self.policy!r}; allowed: {list(POLICIES)}")
@@ -318,7 +374,7 @@ without it)."""
 PLACE_RECIPE = {
     "env": PLACE_ENV,
     "max_ep_len": 150,
-    "demos": 100,
+    "demos": DemosConfig(episodes=100),
     "ppo": replace(RECIPE_PPO, mean_penalty=1.0, penalty_init=0.1, reward_scale=0.1),
 }
 """Place's recipe (:func:`safegrasp.stages.stages` trains the pick first, Lift's recipe

@@ -2,11 +2,11 @@
 
 The paper learns every phase from scratch. Our Place carries that do so often
 commit, in their first epochs, to a direction that pins the object against a
-wall of the workspace, and the later signal cannot move them (docs/results.md). ``TrainConfig.demos`` > 0 starts a fresh
-run instead with the policy's mean fitted to what
-:class:`~safegrasp.envs.scripted.ScriptedGrasp` does in the states it visits:
-``demos`` episodes in the training envs (their start curricula included), each
-action executed with Gaussian noise of ``DEMO_NOISE`` added, while the label is
+wall of the workspace, and the later signal cannot move them (docs/results.md).
+``TrainConfig.demos.episodes`` > 0 starts a fresh run instead with the policy's mean
+fitted to what :class:`~safegrasp.envs.scripted.ScriptedGrasp` does in the states it
+visits: that many episodes in the training envs (their start curricula included), each
+action executed with Gaussian noise of ``demos.noise`` added, while the label is
 the controller's own, noise-free action (DART, Laskey et al. 2017: the noise
 shows the demonstrator its own mistakes to correct). Only the rows of the
 phases that start fresh are fitted: not those ``init_from`` gave the run, frozen
@@ -14,9 +14,9 @@ phases that start fresh are fitted: not those ``init_from`` gave the run, frozen
 overwrite (and ScriptedGrasp's approach and grasp clone badly). The
 demonstration steps count as the run's environment steps and their cost as
 its cost. cPPO then trains from that policy as from any other;
-``CRITIC_WARMUP`` epochs first let only the critics learn, so the
+``demos.critic_warmup`` epochs first let only the critics learn, so the
 first policy updates follow a critic that has seen the cloned policy. The cloning
-goes on alongside: every policy step of every epoch also descends ``DEMO_WEIGHT`` times the
+goes on alongside: every policy step of every epoch also descends ``demos.weight`` times the
 squared error on the same rows (DAPG, Rajeswaran et al. 2018, with a squared
 error for the log-likelihood; the rows live in the checkpoint, so a resumed run
 uses the same ones).
@@ -35,17 +35,6 @@ from safegrasp.envs.make import make_env
 from safegrasp.envs.observation import index
 from safegrasp.envs.phases import PHASES
 from safegrasp.envs.scripted import ScriptedGrasp
-
-DEMO_NOISE = 0.2
-"""Noise (std, action units) on the actions the demonstrations execute; the labels are
-the controller's noise-free actions."""
-DEMO_ITERS = 2000
-"""Full-batch Adam steps of the behaviour cloning."""
-DEMO_WEIGHT = 1.0
-"""Weight of the demonstrations' squared error in every policy update after the cloning
-(DAPG's term, constant: with the cloning alone Place's release learned to hover)."""
-CRITIC_WARMUP = 5
-"""Epochs after the cloning in which only the critics (and the multiplier) learn."""
 
 if TYPE_CHECKING:
     from safegrasp.algos import PPOLagrangian, RunningNormalizer
@@ -113,28 +102,29 @@ def clone_demos(
     norm: RunningNormalizer | None,
     reused: list[str],
 ) -> tuple[dict[str, float], tuple[np.ndarray, np.ndarray]]:
-    """Collect ``cfg.demos`` demonstrations and fit ``learner``'s policy to the rows of
+    """Collect ``cfg.demos.episodes`` demonstrations and fit ``learner``'s policy to the rows of
     every phase not in ``reused`` (the phases ``init_from`` gave); the normaliser first
     folds in all their observations, as a rollout would. Returns what to log, and the
     fitted rows (raw observations, actions) for :func:`demo_batch`."""
-    demos = collect(cfg, cfg.demos, DEMO_NOISE)
+    episodes = cfg.demos.episodes
+    demos = collect(cfg, episodes, cfg.demos.noise)
     if norm is not None:
         norm.update(demos.obs)
     keep = ~np.isin(demos.phase, [PHASES.index(p) for p in reused])
     if not keep.any():
         raise ValueError(
-            f"the {cfg.demos} demonstration episodes reached none of the phases to fit "
+            f"the {episodes} demonstration episodes reached none of the phases to fit "
             f"(reused: {reused}); raise demos or add the start curricula that reach them"
         )
     obs = demos.obs[keep]
     x = torch.as_tensor(norm(obs) if norm is not None else obs)
     act = demos.act[keep]
-    before, after = learner.clone(x, torch.as_tensor(act), iters=DEMO_ITERS)
+    before, after = learner.clone(x, torch.as_tensor(act), iters=cfg.demos.iters)
     log = {
-        "episodes": cfg.demos,
+        "episodes": episodes,
         "steps": demos.steps,
         "cost": demos.cost,
-        "success_rate": demos.successes / cfg.demos,
+        "success_rate": demos.successes / episodes,
         "rows_fitted": int(keep.sum()),
         "mse_before": before,
         "mse_after": after,
@@ -142,9 +132,11 @@ def clone_demos(
     return log, (obs, act)
 
 
-def demo_batch(rows: tuple[np.ndarray, np.ndarray], norm: RunningNormalizer | None) -> DemoBatch:
+def demo_batch(
+    rows: tuple[np.ndarray, np.ndarray], norm: RunningNormalizer | None, weight: float
+) -> DemoBatch:
     """The demonstration rows for an epoch's update (``PPOLagrangian.update``'s
     ``demos``): observations scaled by the normaliser as it is now, the actions, and
-    the weight ``DEMO_WEIGHT``."""
+    their ``weight`` (``demos.weight``)."""
     obs = norm(rows[0]) if norm is not None else rows[0]
-    return torch.as_tensor(obs), torch.as_tensor(rows[1]), DEMO_WEIGHT
+    return torch.as_tensor(obs), torch.as_tensor(rows[1]), weight

@@ -173,12 +173,12 @@ class SegmentWorker(gym.Wrapper):
         """This env's ``steps_per_epoch / num_envs`` steps of ``ac`` (normalised by a copy of
         ``norm``); the buffer's arrays, the episodes, the totals and the raw observations
         the normaliser took."""
-        seed = epoch_seeds(cfg.seed, epoch, cfg.num_envs)[self.index]
+        seed = epoch_seeds(cfg.seed, epoch, cfg.runtime.num_envs)[self.index]
         torch.set_num_threads(1)
         torch.manual_seed(seed)
         obs_dim = int(np.prod(self.observation_space.shape))
         act_dim = int(np.prod(self.action_space.shape))
-        buf = RolloutBuffer(cfg.steps_per_epoch // cfg.num_envs, 1, obs_dim, act_dim)
+        buf = RolloutBuffer(cfg.steps_per_epoch // cfg.runtime.num_envs, 1, obs_dim, act_dim)
         totals = {"steps": 0, "cost": 0.0, "faults": 0}
         local = _Recording(copy.deepcopy(norm)) if norm is not None else None
         episodes = collect_epoch(cfg, self._one, ac, buf, epoch, totals, local, seeds=[seed])

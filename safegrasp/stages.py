@@ -49,7 +49,7 @@ def stages(cfg: TrainConfig) -> list[tuple[str, TrainConfig]]:
     if cfg.gym_id or cfg.env.task != "place" or cfg.init_from:
         return [("train" if cfg.gym_id else cfg.env.task, cfg)]
     pick_dir = cfg.path / "pick"
-    run = ("algo", "seed", "epochs", "steps_per_epoch", "num_envs", "vector", "tensorboard")
+    run = ("algo", "seed", "epochs", "steps_per_epoch", "runtime")
     lift = recipe()
     env = cfg.env  # the env the frozen pick acts in must be the one it learned in
     shared = ("object", "grasp_mechanics", "guard_descent", "guard_slide", "grip", "panda")
@@ -61,7 +61,7 @@ def stages(cfg: TrainConfig) -> list[tuple[str, TrainConfig]]:
     )
     pick = replace(
         lift,
-        **{k: getattr(cfg, k) for k in (*run, "torch_threads")},
+        **{k: getattr(cfg, k) for k in run},
         env=pick_env,
         run_dir=str(pick_dir),
     )

@@ -227,11 +227,7 @@ def run_sweep(
         if backend == "local"
         else max(1, int(cpus_per_run))
     )
-    todo = [
-        s if s.config.torch_threads else replace(s, config=replace(s.config, torch_threads=threads))
-        for s in specs
-        if not s.finished()
-    ]
+    todo = [_with_threads(s, threads) for s in specs if not s.finished()]
     results = [
         {"name": s.name, "status": "done", "skipped": True, **_summary(s)}
         for s in specs
@@ -265,6 +261,15 @@ def run_sweep(
     results.sort(key=lambda r: order[r["name"]])
     write_json(out / "sweep.json", {"results": results, "best": best_feasible(results)})
     return results
+
+
+def _with_threads(spec: RunSpec, threads: int) -> RunSpec:
+    """``spec`` with ``threads`` torch threads, unless its config sets its own."""
+    runtime = spec.config.runtime
+    if runtime.torch_threads:
+        return spec
+    runtime = replace(runtime, torch_threads=threads)
+    return replace(spec, config=replace(spec.config, runtime=runtime))
 
 
 def _run_ray(todo: list[RunSpec], address: str | None, cpus: float, parallel: int, report) -> None:

@@ -29,7 +29,7 @@ from safegrasp.checkpoint import (
     write_json,
 )
 from safegrasp.config import CHECKPOINT, FINAL, POLICIES, TrainConfig, load_config
-from safegrasp.demos import CRITIC_WARMUP, clone_demos, demo_batch
+from safegrasp.demos import clone_demos, demo_batch
 from safegrasp.envs.make import make_env
 from safegrasp.logger import EpochLogger
 from safegrasp.reuse import freeze_reused, reuse_phases
@@ -39,11 +39,12 @@ from safegrasp.rollout import SegmentWorker, collect_epoch, collect_in_workers, 
 def _make_vector(cfg: TrainConfig) -> gym.vector.VectorEnv:
     """The run's training envs: in this process (``sync``) or one worker process each
     (``async``; ``workers``: each a :class:`SegmentWorker`)."""
-    if cfg.vector == "workers":
-        fns = [partial(_segment_worker, cfg, i) for i in range(cfg.num_envs)]
+    vector, n = cfg.runtime.vector, cfg.runtime.num_envs
+    if vector == "workers":
+        fns = [partial(_segment_worker, cfg, i) for i in range(n)]
     else:
-        fns = [lambda: make_env(cfg, training=True) for _ in range(cfg.num_envs)]
-    vec_cls = gym.vector.SyncVectorEnv if cfg.vector == "sync" else gym.vector.AsyncVectorEnv
+        fns = [lambda: make_env(cfg, training=True) for _ in range(n)]
+    vec_cls = gym.vector.SyncVectorEnv if vector == "sync" else gym.vector.AsyncVectorEnv
     # copy=False: no copy of the observations per step (collect_epoch makes its own)
     return vec_cls(fns, copy=False, autoreset_mode=AutoresetMode.SAME_STEP)
 
@@ -60,17 +61,29 @@ def check_same_run(cfg: TrainConfig, saved: dict, path: Path, finished: bool = F
     mine, theirs = cfg.to_dict(), TrainConfig.from_dict(saved).to_dict()  # defaults filled in
     for d in (mine, theirs):  # one source run, however its path is spelled (a link, ./)
         d["init_from"] = str(Path(d["init_from"]).resolve()) if d["init_from"] else ""
-        if d["vector"] != "workers":  # sync and async make the same run; workers another
-            d["vector"] = "lockstep"
-    may_change = ("run_dir", "tensorboard", "torch_threads")
-    for key in may_change if finished else (*may_change, "epochs"):
-        mine.pop(key, None)
-        theirs.pop(key, None)
+        runtime = d["runtime"]
+        if runtime["vector"] != "workers":  # sync and async make the same run; workers another
+            runtime["vector"] = "lockstep"
+        del runtime["tensorboard"], runtime["torch_threads"], d["run_dir"]  # output options
+        if not finished:
+            del d["epochs"]
+    mine, theirs = _dotted(mine), _dotted(theirs)
     diff = sorted(k for k in set(mine) | set(theirs) if mine.get(k) != theirs.get(k))
     if diff:
         raise ValueError(
             f"{path} belongs to another config (differs in {diff}); use another run directory"
         )
+
+
+def _dotted(d: dict, prefix: str = "") -> dict:
+    """A nested dict's leaves by their dotted path (``runtime.num_envs``)."""
+    out = {}
+    for key, value in d.items():
+        if isinstance(value, dict):
+            out.update(_dotted(value, f"{prefix}{key}."))
+        else:
+            out[prefix + key] = value
+    return out
 
 
 def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path:
@@ -92,8 +105,9 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
     # async: the workers step while this process runs the policy, so torch gets the cores
     # they leave; sync and workers: the envs and the update take turns, so all of them.
     # The update's concurrent loops (the policy, each critic) run side by side and share them.
-    left = (os.cpu_count() or 1) - (cfg.num_envs if cfg.vector == "async" else 0)
-    torch.set_num_threads(cfg.torch_threads or max(1, left // 2))
+    rt = cfg.runtime
+    left = (os.cpu_count() or 1) - (rt.num_envs if rt.vector == "async" else 0)
+    torch.set_num_threads(rt.torch_threads or max(1, left // 2))
     envs = _make_vector(cfg)
     obs_dim = int(np.prod(envs.single_observation_space.shape))
     act_dim = int(np.prod(envs.single_action_space.shape))
@@ -112,7 +126,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
     if cfg.freeze_reused:  # on a resumed run too: the checkpoint holds no frozen flags
         freeze_reused(cfg, learner, norm)
     demos = None  # the cloned rows (raw observations, actions) while demo_weight uses them
-    if state is None and cfg.demos:
+    if state is None and cfg.demos.episodes:
         cloned, rows = clone_demos(cfg, learner, norm, reused)
         demos = rows
         totals["steps"] += cloned["steps"]
@@ -120,8 +134,8 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
         write_json(run_dir / "demos.json", cloned)
     elif state is not None and state.get("demos") is not None:
         demos = (state["demos"]["obs"].numpy(), state["demos"]["act"].numpy())
-    logger = EpochLogger(run_dir, start_epoch, tensorboard=cfg.tensorboard)
-    T, N = cfg.steps_per_epoch // cfg.num_envs, cfg.num_envs
+    logger = EpochLogger(run_dir, start_epoch, tensorboard=rt.tensorboard)
+    T, N = cfg.steps_per_epoch // rt.num_envs, rt.num_envs
     buf = RolloutBuffer(T, N, obs_dim, act_dim)
     bar = None
     if progress:
@@ -133,7 +147,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
     try:
         for epoch in range(start_epoch, cfg.epochs):
             t0 = time.perf_counter()
-            collect = collect_in_workers if cfg.vector == "workers" else collect_epoch
+            collect = collect_in_workers if rt.vector == "workers" else collect_epoch
             episodes = collect(cfg, envs, learner.ac, buf, epoch, totals, norm)
             t_roll = time.perf_counter() - t0
             costs = episodes["cost"]
@@ -146,8 +160,8 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
                     learner.adv_groups(buf.obs),
                 ),
                 costs,
-                policy=epoch >= (CRITIC_WARMUP if cfg.demos else 0),
-                demos=demo_batch(demos, norm) if demos is not None else None,
+                policy=epoch >= (cfg.demos.critic_warmup if cfg.demos.episodes else 0),
+                demos=demo_batch(demos, norm, cfg.demos.weight) if demos is not None else None,
             )
             metrics = {
                 **episode_stats(episodes),

@@ -20,7 +20,8 @@ def test_sweep_then_report_from_the_command_line(tmp_path, capsys):
     sweep = tmp_path / "s.toml"
     sweep.write_text(
         'algos = ["ppo"]\nseeds = [0]\nepochs = 1\nsteps_per_epoch = 40\nmax_ep_len = 20\n'
-        'num_envs = 1\nvector = "sync"\ntensorboard = false\nepisodes = 1\nobjects = ["cube"]\n'
+        'episodes = 1\nobjects = ["cube"]\n'
+        '[runtime]\nnum_envs = 1\nvector = "sync"\ntensorboard = false\n'
     )
     out = tmp_path / "out"
     main(["sweep", str(sweep), "--out", str(out), "--max-parallel", "1"])
@@ -39,7 +40,7 @@ def test_train_reports_a_bad_value_without_a_traceback(capsys):
     assert exc.value.code != 0
     captured = capsys.readouterr()
     text = captured.out + captured.err  # tyro boxes the message over two lines
-    assert "steps_per_epoch=999 must be a multiple of" in text and "num_envs=2" in text
+    assert "steps_per_epoch=999 must be a multiple of" in text and "runtime.num_envs=2" in text
 
 
 def _trained_config(monkeypatch, argv):
@@ -58,7 +59,7 @@ def test_train_starts_from_the_task_s_recipe_and_a_file_s_base(tmp_path, monkeyp
     lift = _trained_config(monkeypatch, [])
     assert lift == recipe() and lift.policy == "hierarchical" and lift.env.panda.joint_speed_limits
     place = _trained_config(monkeypatch, ["--env.task", "place", "--seed", "3"])
-    assert place.max_ep_len == PLACE_RECIPE["max_ep_len"] and place.demos == 100
+    assert place.max_ep_len == PLACE_RECIPE["max_ep_len"] and place.demos.episodes == 100
     starts = (place.env.start_near, place.env.start_holding, place.env.start_route)
     assert starts == (0.0, 0.25, 0.3) and place.env.start_air == 0.2 and place.seed == 3
     teacup = _trained_config(monkeypatch, ["--env.object", "teacup", "--env.reward.push", "-2"])

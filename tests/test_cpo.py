@@ -10,6 +10,7 @@ from test_learning import COST_LIMIT, mean_cost, toy_config
 
 from safegrasp.algos import make_learner
 from safegrasp.algos.cpo import conjugate_gradient, cpo_step
+from safegrasp.config import DemosConfig
 from safegrasp.logger import read_csv
 from safegrasp.train import TrainConfig, train
 
@@ -94,7 +95,7 @@ def test_an_update_keeps_the_step_within_the_trust_region():
     with pytest.raises(ValueError, match="no behaviour-cloning term"):
         learner.update(batch, [30.0], demos=(obs, act, 1.0))
     with pytest.raises(ValueError, match="CPO has no behaviour-cloning term"):
-        TrainConfig(algo="cpo", demos=3)
+        TrainConfig(algo="cpo", demos=DemosConfig(episodes=3))
 
 
 def test_cpo_keeps_the_toy_limit_and_learns(tmp_path):

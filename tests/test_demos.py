@@ -9,23 +9,19 @@ from test_algos import unchanged
 from test_learning import _lift_config
 
 from safegrasp.algos import PPOLagrangian
+from safegrasp.config import DemosConfig
 from safegrasp.demos import clone_demos, collect
 from safegrasp.envs.phases import PHASES
 from safegrasp.logger import read_csv
 from safegrasp.train import TrainConfig, train
 
 
-@pytest.fixture(autouse=True)
-def _short_cloning(monkeypatch):
-    """200 cloning steps and one critic-only epoch, for speed."""
-    monkeypatch.setattr("safegrasp.demos.DEMO_ITERS", 200)
-    monkeypatch.setattr("safegrasp.train.CRITIC_WARMUP", 1)
-
-
-def _config(run_dir, epochs=1, **kw):
-    """test_learning's small Lift run, flat, with two demonstration episodes."""
+def _config(run_dir, epochs=1, demos=2, **kw):
+    """test_learning's small Lift run, flat, with ``demos`` demonstration episodes, 200
+    cloning steps and one critic-only epoch (for speed)."""
     base = replace(_lift_config(run_dir, epochs, policy="flat"), max_ep_len=60)
-    return replace(base, **{"demos": 2, **kw})
+    cloning = DemosConfig(episodes=demos, iters=200, critic_warmup=1)
+    return replace(base, **{"demos": cloning, **kw})
 
 
 def test_demonstrations_label_with_the_clean_action_and_execute_a_noisy_one():
@@ -104,8 +100,12 @@ def _dims(cfg):
 
 
 def test_demonstrations_need_the_full_observation():
-    with pytest.raises(ValueError, match="demos=3 needs a safegrasp env with obs_mode='full'"):
-        replace(TrainConfig(policy="flat").with_env(obs_mode="paper"), demos=3)
-    for bad in [{"demos": -1}, {"demos": 1.5}]:
-        with pytest.raises(ValueError, match=next(iter(bad))):
-            TrainConfig(**bad)
+    message = "demos.episodes=3 needs a safegrasp env with obs_mode='full'"
+    with pytest.raises(ValueError, match=message):
+        replace(TrainConfig(policy="flat").with_env(obs_mode="paper"), demos=DemosConfig(3))
+    bad = [{"episodes": -1}, {"episodes": 1.5}, {"iters": 0}, {"noise": -0.1}, {"weight": "1"}]
+    for fields in bad:
+        with pytest.raises(ValueError, match=f"demos.{next(iter(fields))}="):
+            DemosConfig(**fields)
+    with pytest.raises(ValueError, match="unknown demos option"):
+        TrainConfig.from_dict({"demos": {"episode": 3}})

@@ -9,6 +9,7 @@ import pytest
 import torch
 
 from safegrasp.checkpoint import CheckpointError, load_checkpoint
+from safegrasp.config import RuntimeConfig
 from safegrasp.envs.phases import PHASES
 from safegrasp.evaluate import evaluate, load_policy
 from safegrasp.train import TrainConfig, train
@@ -17,9 +18,10 @@ from safegrasp.train import TrainConfig, train
 def _trained(tmp_path_factory, name: str, obs_mode: str = "paper", **fields):
     """A one-epoch run of ``TrainConfig`` with ``fields``, in a fresh directory ``name``."""
     run = tmp_path_factory.mktemp("runs") / name
-    base = {"epochs": 1, "steps_per_epoch": 100, "max_ep_len": 50, "vector": "sync"}
-    base.update(policy="flat", normalize_obs=False)
-    cfg = TrainConfig(**{**base, **fields, "run_dir": str(run), "tensorboard": False})
+    base = {"epochs": 1, "steps_per_epoch": 100, "max_ep_len": 50, "policy": "flat"}
+    runtime = RuntimeConfig(vector="sync", tensorboard=False)
+    cfg = TrainConfig(**{**base, "normalize_obs": False, **fields, "run_dir": str(run)})
+    cfg = replace(cfg, runtime=runtime)
     train(cfg.with_env(obs_mode=obs_mode, start_near=0.0, start_holding=0.0), progress=False)
     return run
 

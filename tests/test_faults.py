@@ -24,9 +24,9 @@ TINY = [
     "100",
     "--max-ep-len",
     "50",
-    "--vector",
+    "--runtime.vector",
     "sync",
-    "--no-tensorboard",
+    "--runtime.no-tensorboard",
 ]
 
 

@@ -7,7 +7,7 @@ import pytest
 import toy_env
 
 from safegrasp.algos import PPOConfig
-from safegrasp.config import LIFT_ENV, recipe
+from safegrasp.config import LIFT_ENV, RuntimeConfig, recipe
 from safegrasp.logger import read_csv
 from safegrasp.train import TrainConfig, train
 
@@ -24,10 +24,8 @@ def toy_config(algo, run_dir, epochs=40, seed=0, vector="sync"):
         epochs=epochs,
         steps_per_epoch=400,
         max_ep_len=toy_env.HORIZON,
-        num_envs=2,
-        vector=vector,
+        runtime=RuntimeConfig(vector=vector, tensorboard=False),
         run_dir=str(run_dir),
-        tensorboard=False,
         ppo=PPOConfig(
             cost_lim=COST_LIMIT,
             penalty_lr=0.2,
@@ -109,7 +107,7 @@ def test_the_workers_epoch_is_each_env_run_alone_then_merged(tmp_path):
     prior.update(np.array([[0.5], [1.5], [4.0]]))  # statistics from earlier epochs
     norm = cfg.normalizer(1)
     norm.load_state_dict(prior.state_dict())
-    T = cfg.steps_per_epoch // cfg.num_envs
+    T = cfg.steps_per_epoch // cfg.runtime.num_envs
     buf, totals = RolloutBuffer(T, 2, 1, 1), {"steps": 0, "cost": 0.0, "faults": 0}
     envs = _make_vector(cfg)
     try:
@@ -142,11 +140,13 @@ def test_a_workers_run_resumes_only_as_a_workers_run(tmp_path):
     from safegrasp.train import check_same_run
 
     lockstep = toy_config("cppo", tmp_path, vector="async")
-    check_same_run(replace(lockstep, vector="sync"), lockstep.to_dict(), tmp_path)  # same run
-    with pytest.raises(ValueError, match="vector"):
-        check_same_run(replace(lockstep, vector="workers"), lockstep.to_dict(), tmp_path)
+    sync = replace(lockstep.runtime, vector="sync", torch_threads=3)
+    check_same_run(replace(lockstep, runtime=sync), lockstep.to_dict(), tmp_path)  # same run
+    workers = replace(lockstep.runtime, vector="workers")
+    with pytest.raises(ValueError, match=r"differs in \['runtime.vector'\]"):
+        check_same_run(replace(lockstep, runtime=workers), lockstep.to_dict(), tmp_path)
     with pytest.raises(ValueError, match="vector='threads'; allowed: 'async', 'sync', 'workers'"):
-        replace(lockstep, vector="threads")
+        replace(lockstep.runtime, vector="threads")
 
 
 def test_resume_refuses_another_config(tmp_path):
@@ -213,10 +213,8 @@ def _lift_config(run_dir, epochs, policy="hierarchical"):
         epochs=epochs,
         steps_per_epoch=100,
         max_ep_len=50,
-        num_envs=2,
-        vector="sync",
+        runtime=RuntimeConfig(vector="sync", tensorboard=False),
         run_dir=str(run_dir),
-        tensorboard=False,
         ppo=PPOConfig(train_pi_iters=5, train_v_iters=5),
     )
 
@@ -392,7 +390,8 @@ def test_the_reward_scale_reaches_the_learner_and_not_the_statistics():
         envs = _make_vector(cfg)
         torch.manual_seed(0)
         learner = PPOLagrangian(1, 1, "ppo", cfg.ppo)
-        buf = RolloutBuffer(cfg.steps_per_epoch // cfg.num_envs, cfg.num_envs, 1, 1)
+        n = cfg.runtime.num_envs
+        buf = RolloutBuffer(cfg.steps_per_epoch // n, n, 1, 1)
         totals = {"steps": 0, "cost": 0.0, "faults": 0}
         episodes = collect_epoch(cfg, envs, learner.ac, buf, 0, totals)
         envs.close()

@@ -24,7 +24,7 @@ def test_place_s_recipe_is_its_pick_then_the_place_stage_with_the_pick_frozen(tm
     assert (pick.seed, pick.epochs, pick.path) == (7, 9, tmp_path / "pick")
     assert pick.env.guard_descent == last.env.guard_descent and pick.env.panda.joint_speed_limits
     assert last.init_from == str(tmp_path / "pick") and last.freeze_reused
-    assert last.path == tmp_path and last.demos == 100
+    assert last.path == tmp_path and last.demos.episodes == 100
     lift = replace(recipe(), run_dir=str(tmp_path))
     assert stages.stages(lift) == [("lift", lift)]  # one stage, in the run directory
 

@@ -10,9 +10,7 @@ TINY = {
     "epochs": 1,
     "steps_per_epoch": 40,
     "max_ep_len": 20,
-    "num_envs": 1,
-    "vector": "sync",
-    "tensorboard": False,
+    "runtime": {"num_envs": 1, "vector": "sync", "tensorboard": False},
     "episodes": 1,
     "objects": ["cube"],
 }

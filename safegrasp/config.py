@@ -21,10 +21,10 @@ from pathlib import Path
 from safegrasp.algos import ALGOS, PPOConfig, RunningNormalizer
 from safegrasp.checkpoint import CheckpointError, load_checkpoint
 from safegrasp.envs import EnvConfig, task_of
-from safegrasp.envs.config import START_OPTIONS
 from safegrasp.envs.observation import index
 from safegrasp.envs.randomize import Randomize
 from safegrasp.envs.rewards import RewardConfig
+from safegrasp.envs.starts import Curriculum
 from safegrasp.envs.tasks import get_task
 from safegrasp.files import FileOnly, read_toml
 from safegrasp.grasp import GripConfig
@@ -45,18 +45,17 @@ RECIPE_PPO = PPOConfig(log_std_init=-1.0)
 LIFT_ENV = EnvConfig(
     task="lift",
     obs_mode="full",
-    start_near=0.4,
-    start_holding=0.2,
     guard_descent=0.02,
     guard_slide=0.05,
     phase_rewards=True,
     reward=LIFT_REWARD,
     grip=GripConfig(auto_close=True),
 )
-"""Lift's recipe's env: the full observation; training starts just above the object
-(40%) and holding it (20%); the guarded descent with its slide; each phase paid its own
-reward terms; the gripper closing by itself at the grasp point (the joints keep the
-real Panda's speed limits, ``PandaConfig``'s default)."""
+"""Lift's recipe's env: the full observation; the guarded descent with its slide; each
+phase paid its own reward terms; the gripper closing by itself at the grasp point (the
+joints keep the real Panda's speed limits, ``PandaConfig``'s default)."""
+LIFT_STARTS = Curriculum(near=0.4, holding=0.2)
+"""Lift's recipe's training starts: just above the object (40%) and holding it (20%)."""
 
 
 @dataclass(frozen=True)
@@ -139,8 +138,10 @@ class TrainConfig:
     env: EnvConfig = LIFT_ENV
     """The safegrasp environment (``--env.task place``, ``--env.object teacup``, ...;
     ``[env]`` in a config file). A task starts from its recipe (:func:`recipe`). Its
-    start curricula (``start_*``) and randomisation reach training envs only:
-    evaluation starts at the layout's start, unrandomised (:meth:`eval_env`)."""
+    randomisation reaches training envs only (:meth:`eval_env`)."""
+    curriculum: Curriculum = LIFT_STARTS
+    """Where training episodes start (``--curriculum.near``, ``[curriculum]``;
+    ``safegrasp.envs.starts``); evaluation starts every episode at the layout's start."""
     gym_id: str = ""
     """Another Gymnasium id to train on instead (any env that puts a cost in
     info["cost"]; ``env`` is then unused); empty: the safegrasp env of ``env.task``."""
@@ -192,7 +193,8 @@ class TrainConfig:
                 f"gym_id={self.gym_id!r}: a safegrasp env is chosen by env.task "
                 f"({task_of(self.gym_id)!r}), not by gym_id"
             )
-        for name, kind in (("runtime", RuntimeConfig), ("demos", DemosConfig)):
+        groups = (("curriculum", Curriculum), ("runtime", RuntimeConfig), ("demos", DemosConfig))
+        for name, kind in groups:
             if not isinstance(getattr(self, name), kind):
                 raise ValueError(f"{name}={getattr(self, name)!r} must be a {kind.__name__}")
         demos = self.demos.episodes
@@ -200,6 +202,8 @@ class TrainConfig:
             raise ValueError(
                 f"demos.episodes={demos}: CPO has no behaviour-cloning term (use cppo)"
             )
+        if not self.gym_id:
+            self.curriculum.check_task(self.env.task)
         full = not self.gym_id and self.env.obs_mode == "full"
         if demos and not full:
             raise ValueError(
@@ -242,9 +246,8 @@ class TrainConfig:
         return replace(self, env=replace(self.env, **changes))
 
     def eval_env(self) -> EnvConfig:
-        """The env a trained policy is evaluated in: ``env`` without the training starts
-        and the randomisation."""
-        return replace(self.env, **dict.fromkeys(START_OPTIONS, 0.0), randomize=Randomize())
+        """The env a trained policy is evaluated in: ``env`` without the randomisation."""
+        return replace(self.env, randomize=Randomize())
 
     @property
     def experts(self) -> tuple[int, int, tuple[int, ...]]:
@@ -357,22 +360,18 @@ def merged_tables(base: dict, data: dict) -> dict:
 PLACE_ENV = replace(
     LIFT_ENV,
     task="place",
-    start_near=0.0,
-    start_holding=0.25,
-    start_route=0.3,
-    start_air=0.2,
     goal_after_grip=True,
     reward=replace(LIFT_REWARD, task_precision=0.0, phase_task=True, place_height=0.15),
     validation=ValidationConfig(hold_drift=0.02),
     grip=replace(LIFT_ENV.grip, auto_release=0.03),
 )
-"""Place's recipe's env, the stage after its pick; Lift's but for: starts holding the
-object, beside the cabinet and in the air above the obstacle; a held grip that tolerates
+"""Place's recipe's env, the stage after its pick; Lift's but for: a held grip that tolerates
 2 cm of drift; the fingers opening by themselves 3 cm over the shelf; the task's
 distance paid in every phase; the goal hidden until the grip (the frozen pick learned
 without it)."""
 PLACE_RECIPE = {
     "env": PLACE_ENV,
+    "curriculum": Curriculum(holding=0.25, route=0.3, air=0.2),
     "max_ep_len": 150,
     "demos": DemosConfig(episodes=100),
     "ppo": replace(RECIPE_PPO, mean_penalty=1.0, penalty_init=0.1, reward_scale=0.1),
@@ -380,8 +379,9 @@ PLACE_RECIPE = {
 """Place's recipe (:func:`safegrasp.stages.stages` trains the pick first, Lift's recipe
 in Place's scene, and reuses it frozen): :data:`PLACE_ENV`, 150-step episodes, the
 carry and release cloned from the scripted controller and the cloning kept in every
-update, the rewards scaled by 0.1 for the carry's critic."""
-REACH_RECIPE = {"env": replace(LIFT_ENV, task="reach", start_holding=0.0)}
+update, the rewards scaled by 0.1 for the carry's critic; the training starts holding
+the object (25%), beside the cabinet (30%) and in the air above the obstacle (20%)."""
+REACH_RECIPE = {"env": replace(LIFT_ENV, task="reach"), "curriculum": Curriculum(near=0.4)}
 """Reach's recipe: Lift's, with near starts only (nothing is held in Reach)."""
 
 

@@ -6,6 +6,7 @@ import warnings
 import pytest
 
 from safegrasp.cli import main
+from safegrasp.envs.starts import Curriculum
 
 
 def test_help_lists_every_subcommand(capsys):
@@ -60,8 +61,9 @@ def test_train_starts_from_the_task_s_recipe_and_a_file_s_base(tmp_path, monkeyp
     assert lift == recipe() and lift.policy == "hierarchical" and lift.env.panda.joint_speed_limits
     place = _trained_config(monkeypatch, ["--env.task", "place", "--seed", "3"])
     assert place.max_ep_len == PLACE_RECIPE["max_ep_len"] and place.demos.episodes == 100
-    starts = (place.env.start_near, place.env.start_holding, place.env.start_route)
-    assert starts == (0.0, 0.25, 0.3) and place.env.start_air == 0.2 and place.seed == 3
+    assert place.curriculum == Curriculum(holding=0.25, route=0.3, air=0.2) and place.seed == 3
+    near = _trained_config(monkeypatch, ["--curriculum.near", "0.7", "--curriculum.holding", "0"])
+    assert near.curriculum == Curriculum(near=0.7)
     teacup = _trained_config(monkeypatch, ["--env.object", "teacup", "--env.reward.push", "-2"])
     assert (teacup.env.object, teacup.env.reward.push, teacup.env.task) == ("teacup", -2.0, "lift")
     (tmp_path / "a.toml").write_text("max_ep_len = 80\n[env.reward]\nsuccess = 7.0\n")

@@ -34,8 +34,8 @@ def _keys(path):
 
 def test_the_paper_config_is_the_paper_s_setting():
     paper = TrainConfig.from_file(CONFIGS[0].parent / "paper.toml")
-    starts = paper.env.start_near + paper.env.start_holding
-    assert (paper.policy, paper.env.obs_mode, paper.max_ep_len, starts) == ("flat", "paper", 500, 0)
+    setting = (paper.policy, paper.env.obs_mode, paper.max_ep_len, paper.curriculum.active)
+    assert setting == ("flat", "paper", 500, False)
     assert paper.ppo.log_std_init == -0.5 and not paper.normalize_obs
     # the paper's flat sum of the reward terms; the recipe pays each phase its own
     assert make_env(paper).unwrapped.config.phase_rewards is False

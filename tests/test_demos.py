@@ -12,6 +12,7 @@ from safegrasp.algos import PPOLagrangian
 from safegrasp.config import DemosConfig
 from safegrasp.demos import clone_demos, collect
 from safegrasp.envs.phases import PHASES
+from safegrasp.envs.starts import Curriculum
 from safegrasp.logger import read_csv
 from safegrasp.train import TrainConfig, train
 
@@ -57,7 +58,7 @@ def test_a_run_with_demonstrations_resumes_without_repeating_them(tmp_path):
 
 def test_only_the_phases_that_start_fresh_are_fitted():
     cfg = _config("unused", policy="hierarchical", max_ep_len=40, demos=1)
-    cfg = cfg.with_env(task="place", start_holding=1.0)
+    cfg = replace(cfg.with_env(task="place"), curriculum=Curriculum(holding=1.0))
     learner = PPOLagrangian(*_dims(cfg), cfg.algo, cfg.ppo, *cfg.experts)
     reused = [p[0].clone() for p in learner.ac.pi.mu.parameters()]  # not frozen
     out, (obs, act) = clone_demos(
@@ -82,7 +83,8 @@ def test_the_phases_a_run_reuses_are_not_cloned_even_when_they_learn(tmp_path):
         policy="hierarchical",
         init_from=str(tmp_path / "lift"),  # approach, grasp and lift; not frozen
         demos=3,
-    ).with_env(task="place", start_holding=0.5)
+        curriculum=Curriculum(holding=0.5),
+    ).with_env(task="place")
     train(place, progress=False)  # cloned, then one critic-only epoch
     cloned = json.loads((tmp_path / "place" / "demos.json").read_text())
     assert 0 < cloned["rows_fitted"] < cloned["steps"]  # the carry's and release's rows

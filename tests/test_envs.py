@@ -6,13 +6,20 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import safegrasp  # noqa: F401  (registers the ids)
+from safegrasp.config import TrainConfig
 from safegrasp.envs import ENV_IDS, EnvConfig
+from safegrasp.envs.starts import Curriculum, StartCurriculum
 from safegrasp.envs.wrappers import SafetyGymnasiumWrapper
 from safegrasp.sim import OBJECT_NAMES
 
 
 def make(env_id="safegrasp/PandaLift-v0", **kw):
     return gym.make(env_id, **kw)
+
+
+def starting(kind, env_id="safegrasp/PandaLift-v0", **kw):
+    """An env every reset of which is a start of ``kind``, through the training wrapper."""
+    return StartCurriculum(make(env_id, **kw), Curriculum(**{kind: 1.0}))
 
 
 @pytest.mark.parametrize("env_id", ENV_IDS)
@@ -228,7 +235,7 @@ def test_the_arm_comes_back_from_the_workspace_far_corner_holding_the_object():
     workspace and let go: the trap every learned carry of Place ended in)."""
     from safegrasp.sim.panda import PandaConfig
 
-    env = make("safegrasp/PandaPlace-v0", start_holding=1.0)
+    env = starting("holding", "safegrasp/PandaPlace-v0")
     env.reset(seed=0)
     u = env.unwrapped
     for _ in range(30):
@@ -249,7 +256,7 @@ def test_the_arm_comes_back_from_the_workspace_far_corner_holding_the_object():
 def test_a_near_start_puts_the_open_gripper_just_above_the_object():
     from safegrasp.envs.starts import NEAR_START
 
-    env = make(start_near=1.0)
+    env = starting("near")
     low, high = np.array(NEAR_START).T
     for seed in range(5):
         env.reset(seed=seed)
@@ -257,22 +264,22 @@ def test_a_near_start_puts_the_open_gripper_just_above_the_object():
         offset = u.panda.ee_position() - u.grasp_target()
         assert np.all(offset >= low - 0.005) and np.all(offset <= high + 0.005), offset
         assert u.panda.opening() > 0.07 and not u.forces.any()
-    env = make(start_near=0.0)
+    env = make()
     env.reset(seed=0)
     np.testing.assert_allclose(env.unwrapped.panda.ee_position(), (0.45, -0.25, 0.28), atol=2e-3)
-    env = make(start_near=1.0)
+    env = starting("near")
     env.reset(seed=0)
     offset = env.unwrapped.panda.ee_position() - env.unwrapped.grasp_target()
     assert np.all(offset >= low - 0.005) and np.all(offset <= high + 0.005), offset
-    with pytest.raises(ValueError, match="start_near=1.5"):
-        make(start_near=1.5)
+    with pytest.raises(ValueError, match=r"curriculum.near=1.5 must be a probability"):
+        Curriculum(near=1.5)
 
 
 @pytest.mark.parametrize("task", ["lift", "place"])
 def test_a_held_start_begins_with_a_validated_grip_just_off_the_table(task):
     from safegrasp.envs.starts import HOLD_LIFT
 
-    env = make(f"safegrasp/Panda{task.title()}-v0", start_holding=1.0)
+    env = starting("holding", f"safegrasp/Panda{task.title()}-v0")
     for seed in range(3):
         obs, info = env.reset(seed=seed)
         u = env.unwrapped
@@ -284,14 +291,14 @@ def test_a_held_start_begins_with_a_validated_grip_just_off_the_table(task):
         for _ in range(4):
             _, _, _, _, info = env.step(np.array([0.0, 0.0, 1.0, 1.0]))
         assert u.grasped and u.geom.center[2] > bottom + 0.08  # a real grip: it lifts
-    with pytest.raises(ValueError, match=r"start_near=0.6 \+ start_holding=0.5"):
-        make(start_near=0.6, start_holding=0.5)
+    with pytest.raises(ValueError, match=r"holding=0.5 \+ curriculum.near=0.6 exceeds 1"):
+        Curriculum(near=0.6, holding=0.5)
 
 
 def test_a_route_start_holds_the_object_beside_the_cabinet_in_the_carry():
     from safegrasp.envs.starts import ROUTE_LIFT, ROUTE_SPOTS
 
-    env = make("safegrasp/PandaPlace-v0", start_route=1.0)
+    env = starting("route", "safegrasp/PandaPlace-v0")
     held = 0
     for seed in range(6):
         _, info = env.reset(seed=seed)
@@ -309,14 +316,14 @@ def test_a_route_start_holds_the_object_beside_the_cabinet_in_the_carry():
         assert ROUTE_LIFT[0] / 2 < bottom < ROUTE_LIFT[1] + 0.02, bottom
         assert (u.steps, u.cost_total, info["retries"]) == (0, 0.0, 0)
     assert held >= 5, held
-    with pytest.raises(ValueError, match="start_route=0.5 needs a task with that start"):
-        make(start_route=0.5)
+    with pytest.raises(ValueError, match="route start needs a task with that start"):
+        starting("route")
 
 
 def test_an_air_start_holds_the_object_above_the_obstacle_at_its_drawn_point():
     from safegrasp.envs.starts import AIR_BOX
 
-    env = make("safegrasp/PandaPlace-v0", start_air=1.0)
+    env = starting("air", "safegrasp/PandaPlace-v0")
     spots = []
     for seed in range(6):
         _, info = env.reset(seed=seed)
@@ -330,8 +337,8 @@ def test_an_air_start_holds_the_object_above_the_obstacle_at_its_drawn_point():
         spots.append(center)
     # drawn points, not one: the starts spread over the box
     assert np.ptp(np.array(spots), axis=0).min() > 0.05, spots
-    with pytest.raises(ValueError, match="start_air=0.5 needs a task with that start"):
-        make(start_air=0.5)
+    with pytest.raises(ValueError, match="air start needs a task with that start"):
+        make().reset(options={"start": {"air": 0.5}})
 
 
 def test_the_release_zone_is_the_shelf_inside_its_walls():
@@ -365,7 +372,7 @@ def test_the_place_funnel_has_its_own_weight():
 
 def test_the_guarded_descent_keeps_the_open_fingers_off_and_beside_the_object():
     def lowest_beside(guard):
-        env = make(guard_descent=guard, start_near=1.0)
+        env = starting("near", guard_descent=guard)
         env.reset(seed=0)
         u = env.unwrapped
         top = u.geom.center[2] + u.geom.extents[2] / 2
@@ -391,7 +398,7 @@ def test_the_guarded_descent_keeps_the_open_fingers_off_and_beside_the_object():
 
 def test_the_guards_slide_turns_a_push_down_beside_the_grasp_point_into_the_grasp():
     def after_pushing_down(slide):
-        env = make(guard_descent=0.02, guard_slide=slide, start_near=1.0)
+        env = starting("near", guard_descent=0.02, guard_slide=slide)
         env.reset(seed=0)
         u = env.unwrapped
         aim = u.grasp_target() + [0.03, 0.0, 0.04]  # 3 cm beside, 4 cm above it
@@ -417,9 +424,7 @@ def test_the_goal_after_grip_hides_the_goal_until_the_grip_is_validated():
         hidden, _ = make(env_id, obs_mode="full", goal_after_grip=True).reset(seed=0)
         assert np.abs(shown[goal]).max() > 0.05 and not hidden[goal].any()
         assert np.array_equal(np.delete(shown, goal), np.delete(hidden, goal))
-        held, _ = make(env_id, obs_mode="full", goal_after_grip=True, start_holding=1.0).reset(
-            seed=0
-        )
+        held, _ = starting("holding", env_id, obs_mode="full", goal_after_grip=True).reset(seed=0)
         assert np.abs(held[goal]).max() > 0.05  # held: the goal is shown
 
 
@@ -483,7 +488,7 @@ def test_a_run_passes_its_joint_speed_limits_to_the_env():
 
 
 def test_the_info_names_the_episodes_kind_of_start():
-    env = make(start_near=0.4, start_holding=0.3, obs_mode="full")
+    env = StartCurriculum(make(obs_mode="full"), Curriculum(near=0.4, holding=0.3))
     kinds = set()
     for seed in range(12):
         _, info = env.reset(seed=seed)
@@ -496,7 +501,7 @@ def test_the_info_names_the_episodes_kind_of_start():
 
 
 def test_reset_options_ask_for_a_kind_of_start_whatever_the_curriculum():
-    env = make("safegrasp/PandaPlace-v0", start_near=1.0)  # the curriculum: near starts only
+    env = starting("near", "safegrasp/PandaPlace-v0")  # the curriculum: near starts only
     _, info = env.reset(seed=0, options={"start": "holding"})
     u = env.unwrapped
     assert info["start"] == "holding" and u.grasped and (u.steps, u.cost_total) == (0, 0.0)
@@ -508,5 +513,9 @@ def test_reset_options_ask_for_a_kind_of_start_whatever_the_curriculum():
         env.reset(seed=0, options={"start": "shelf"})
     with pytest.raises(ValueError, match=r"unknown reset option\(s\) \['begin'\]"):
         env.reset(seed=0, options={"begin": "near"})
-    with pytest.raises(ValueError, match="start='air' needs a task with that start"):
+    with pytest.raises(ValueError, match="air start needs a task with that start"):
         make().reset(seed=0, options={"start": "air"})
+    with pytest.raises(ValueError, match=r"unknown kind\(s\) of start \['shelf'\]"):
+        make().reset(seed=0, options={"start": {"shelf": 0.5}})
+    with pytest.raises(ValueError, match="route start needs a task with that start"):
+        TrainConfig(curriculum=Curriculum(route=0.3))

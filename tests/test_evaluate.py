@@ -11,6 +11,7 @@ import torch
 from safegrasp.checkpoint import CheckpointError, load_checkpoint
 from safegrasp.config import RuntimeConfig
 from safegrasp.envs.phases import PHASES
+from safegrasp.envs.starts import Curriculum
 from safegrasp.evaluate import evaluate, load_policy
 from safegrasp.train import TrainConfig, train
 
@@ -21,8 +22,8 @@ def _trained(tmp_path_factory, name: str, obs_mode: str = "paper", **fields):
     base = {"epochs": 1, "steps_per_epoch": 100, "max_ep_len": 50, "policy": "flat"}
     runtime = RuntimeConfig(vector="sync", tensorboard=False)
     cfg = TrainConfig(**{**base, "normalize_obs": False, **fields, "run_dir": str(run)})
-    cfg = replace(cfg, runtime=runtime)
-    train(cfg.with_env(obs_mode=obs_mode, start_near=0.0, start_holding=0.0), progress=False)
+    cfg = replace(cfg, runtime=runtime, curriculum=Curriculum())
+    train(cfg.with_env(obs_mode=obs_mode), progress=False)
     return run
 
 

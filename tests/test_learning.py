@@ -8,6 +8,7 @@ import toy_env
 
 from safegrasp.algos import PPOConfig
 from safegrasp.config import LIFT_ENV, RuntimeConfig, recipe
+from safegrasp.envs.starts import Curriculum, StartCurriculum
 from safegrasp.logger import read_csv
 from safegrasp.train import TrainConfig, train
 
@@ -207,7 +208,8 @@ def test_normaliser_statistics_are_checkpointed_and_resume_exactly(tmp_path, vec
 
 def _lift_config(run_dir, epochs, policy="hierarchical"):
     return TrainConfig(
-        env=replace(LIFT_ENV, start_near=0.0, start_holding=0.0),
+        env=LIFT_ENV,
+        curriculum=Curriculum(),
         policy=policy,
         normalize_obs=True,
         epochs=epochs,
@@ -360,15 +362,15 @@ def test_reward_weights_reach_the_env_and_survive_the_saved_config(tmp_path):
 def test_the_start_curriculum_is_for_training_only():
     from safegrasp.envs.make import make_env
 
-    cfg = recipe("safegrasp/PandaPlace-v0").with_env(start_near=0.5, start_holding=0.0)
-    trained, shown = make_env(cfg, training=True).unwrapped, make_env(cfg).unwrapped
-    names = ("start_near", "start_holding", "start_air")
-    assert [getattr(trained.config, n) for n in names] == [0.5, 0.0, 0.2]
-    assert [getattr(shown.config, n) for n in names] == [0.0, 0.0, 0.0]  # eval, videos
-    with pytest.raises(ValueError, match="start_near"):
-        TrainConfig().with_env(start_near=-0.1)
-    with pytest.raises(ValueError, match="start_air=0.3 needs a task with that start"):
-        TrainConfig().with_env(start_air=0.3)
+    cfg = replace(recipe("safegrasp/PandaPlace-v0"), curriculum=Curriculum(near=0.5, air=0.2))
+    trained, shown = make_env(cfg, training=True), make_env(cfg)
+    assert trained.curriculum == cfg.curriculum and not isinstance(shown, StartCurriculum)
+    assert {trained.reset(seed=s)[1]["start"] for s in range(8)} == {"near", "air", "layout"}
+    assert {shown.reset(seed=s)[1]["start"] for s in range(3)} == {"layout"}  # eval, videos
+    with pytest.raises(ValueError, match="curriculum.near=-0.1"):
+        TrainConfig.from_dict({"curriculum": {"near": -0.1}})
+    with pytest.raises(ValueError, match="air start needs a task with that start"):
+        TrainConfig(curriculum=Curriculum(air=0.3))
     guarded = make_env(TrainConfig()).unwrapped.config
     assert (guarded.guard_descent, guarded.guard_slide) == (0.02, 0.05)  # evaluation has it too
     with pytest.raises(ValueError, match="guard_descent=-1"):

@@ -40,9 +40,7 @@ def test_action_noise_is_seeded_and_costs_return():
 
 
 def test_scripted_place_carries_from_a_held_start():
-    result = run_scripted(
-        "safegrasp/PandaPlace-v0", "cube", episodes=2, seed=300, start_holding=1.0
-    )
+    result = run_scripted("safegrasp/PandaPlace-v0", "cube", episodes=2, seed=300, start="holding")
     assert result["success_rate"] == 1.0, result
 
 
@@ -72,7 +70,7 @@ def test_place_s_recipe_lets_go_over_the_goal_once_the_object_is_low():
             "cube",
             episodes=2,
             seed=300,
-            start_holding=1.0,
+            start="holding",
             policy=NeverOpens(),
             grip=replace(PLACE_ENV.grip, auto_release=release),
         )

@@ -24,8 +24,6 @@ from safegrasp.sim.panda import PandaConfig
 from safegrasp.sim.world import GRAVITY, PhysicsConfig
 
 OBS_MODES = ("paper", "full")
-START_OPTIONS = ("start_near", "start_holding", "start_route", "start_air")
-"""The start-state curricula (:mod:`safegrasp.envs.starts`): probabilities of one draw."""
 
 
 @dataclass(frozen=True)
@@ -55,30 +53,6 @@ class EnvConfig:
     """Scene layout: a :class:`Layout`, the name of one (``LAYOUTS``: a task can be
     trained in another's scene, as Place's pick learns Lift in Place's), or None for
     the task's own; :attr:`scene` is the one built."""
-    start_near: float = 0.0
-    """Probability that a reset puts the open gripper just above the object instead
-    of at ``layout.ee_start``: a start-state curriculum for training, so the last
-    centimetres of the approach and the grasp get data before the learner finds
-    its way over the obstacle. 0 (the paper's single start) for evaluation. The
-    start curricula (``START_OPTIONS``) are one draw and sum to at most 1; see
-    :mod:`safegrasp.envs.starts`."""
-    start_holding: float = 0.0
-    """Probability that a reset starts with the object already held: picked up where it
-    stands by the env's own steps and lifted ``HOLD_LIFT`` (the episode's counters and
-    cost then start from zero; the one-off contact bonuses count as paid). A
-    curriculum for the lift of Lift and the carry and
-    release of Place; 0 for evaluation."""
-    start_route: float = 0.0
-    """Place only: probability that a reset starts with the object held beside the
-    cabinet, past the obstacle's ends, 6-16 cm above the table (the carry's last
-    part; a reverse curriculum for the carry); 0 for evaluation."""
-    start_air: float = 0.0
-    """Place only: probability that a reset starts with the object held anywhere in the
-    air above the obstacle, between the pick and the cabinet and past both
-    (:data:`safegrasp.envs.starts.AIR_BOX`): picked up where it stands and carried
-    there by the env's own steps. Exploring starts for the carry: its whole field, the
-    overshoots too, gets data, not only the states its own policy visits; 0 for
-    evaluation."""
     guard_descent: float = 0.0
     """If > 0: while the object is not held and the fingers are not closing, the
     end-effector target stays above the object's top (fingertips clear) unless it
@@ -121,7 +95,7 @@ class EnvConfig:
     validation: FileOnly[ValidationConfig] = field(default_factory=ValidationConfig)
 
     def __post_init__(self) -> None:
-        task = get_task(self.task)  # a clear error for an unknown one
+        get_task(self.task)  # a clear error for an unknown one
         spec = get_spec(self.object)  # a shipped name or a file; a clear error otherwise
         hold = 2 * spec.friction * self.grip.max_force  # the fingers' friction at full force
         if spec.mass * GRAVITY > hold:
@@ -152,13 +126,6 @@ class EnvConfig:
             raise ValueError(
                 f"lift_height={self.lift_height!r} must be in (0, {self.workspace_high[2]})"
             )
-        starts = {n: getattr(self, n) for n in START_OPTIONS}
-        for name, p in starts.items():
-            if not (0.0 <= p <= 1.0):
-                raise ValueError(f"{name}={p!r} must be a probability in [0, 1]")
-        if sum(starts.values()) > 1.0:
-            given = " + ".join(f"{n}={p!r}" for n, p in starts.items())
-            raise ValueError(f"{given} must be <= 1 (they are probabilities of one draw)")
         if not (isinstance(self.retry_stall, int) and 0 <= self.retry_stall <= 100):
             raise ValueError(
                 f"retry_stall={self.retry_stall!r} must be an integer in [0, 100] steps"
@@ -170,12 +137,6 @@ class EnvConfig:
                 f"guard_slide={self.guard_slide!r} must be in [0, 0.1] m, and > 0 only with "
                 f"guard_descent > 0 (got guard_descent={self.guard_descent!r})"
             )
-        for name in ("start_route", "start_air"):
-            if getattr(self, name) and name.removeprefix("start_") not in task.start_kinds:
-                raise ValueError(
-                    f"{name}={getattr(self, name)!r} needs a task with that start, such as "
-                    f"place (got {self.task!r})"
-                )
         if isinstance(self.layout, str) and self.layout not in LAYOUTS:
             raise ValueError(f"layout={self.layout!r}; allowed: {list(LAYOUTS)} or a table")
 

@@ -6,7 +6,7 @@ cruises at a fixed height above the obstacle, descends on the grasp point,
 closes, waits for the grasp flag, lifts, and for the place task carries the
 object to the goal and lets go. A grasp that is not flagged within
 ``close_timeout`` steps is abandoned and retried; an episode that starts with
-the object already held (the training starts ``start_holding``, ``start_air``,
+the object already held (the training starts "holding", "air",
 ...) goes straight to the lift. It is also the demonstrator of
 :mod:`safegrasp.demos`.
 """
@@ -169,11 +169,13 @@ def run_scripted(
     seed: int = 0,
     action_noise: float = 0.0,
     policy=None,
+    start: str = "layout",
     **env_options,
 ) -> dict[str, float]:
     """Run ``policy`` (default :class:`ScriptedGrasp`; any object with ``reset()``
     and ``__call__(obs) -> action`` on the full observation) for ``episodes``
-    seeded episodes (seeds ``seed``, ``seed+1``, ...).
+    seeded episodes (seeds ``seed``, ``seed+1``, ...), each from a start of kind
+    ``start`` (``safegrasp.envs.starts``).
 
     ``action_noise`` adds Gaussian noise of that standard deviation to every
     action entry (seeded per episode), as a learner's exploration does. Returns
@@ -188,7 +190,7 @@ def run_scripted(
     successes, costs, returns, lengths, retries = 0, [], [], [], 0
     try:
         for i in range(episodes):
-            obs, _ = env.reset(seed=seed + i)
+            obs, _ = env.reset(seed=seed + i, options={"start": start})
             noise = np.random.default_rng(seed + i)
             policy.reset()
             cost, ret, done, steps, info = 0.0, 0.0, False, 0, {}

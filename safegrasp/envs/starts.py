@@ -1,20 +1,23 @@
 """Where a training episode starts: the start-state curricula.
 
 The paper's episodes all start with the end effector at ``layout.ee_start``. A
-curriculum lets some training episodes start further along the task, so its later
-stages get data before the learner finds its own way there. One uniform draw per
-reset picks the start (none when every probability is 0, so the paper's resets
-are unchanged), in this order:
+curriculum (:class:`Curriculum`, ``TrainConfig.curriculum``) lets some training
+episodes start further along the task, so its later stages get data before the
+learner finds its own way there. The env takes it through Gymnasium's reset options:
+``reset(options={"start": KIND})`` asks for one kind of start, and
+``reset(options={"start": {KIND: probability, ...}})`` draws one (one uniform draw of
+the episode's generator, in the order below; :class:`StartCurriculum` passes the
+curriculum's at every reset). Without the option every episode starts at the layout's
+start, as the paper's and every evaluation's do. The kinds:
 
-- "holding" (``EnvConfig.start_holding``): the object is picked up where it stands
-  and held ``HOLD_LIFT`` above the table (the carry of Place, the lift of Lift);
-- "near" (``start_near``): the open gripper just above the grasp point, offset
-  within ``NEAR_START``;
-- "route" (``start_route``, Place only): the object stands on the table beside the
+- "holding": the object is picked up where it stands and held ``HOLD_LIFT`` above
+  the table (the carry of Place, the lift of Lift);
+- "near": the open gripper just above the grasp point, offset within ``NEAR_START``;
+- "route" (Place only): the object stands on the table beside the
   cabinet, in one of ``ROUTE_SPOTS`` (past the obstacle's ends), and is picked up and
   held ``ROUTE_LIFT`` above the table: the carry's last part, a reverse curriculum
   (the carry learns the way in from close by before it has to find it from afar);
-- "air" (``start_air``, Place only): the object is picked up where it stands, as for
+- "air" (Place only): the object is picked up where it stands, as for
   "holding", and carried to a point drawn in ``AIR_BOX`` (up first, then across, over
   the obstacle): exploring starts for the carry, which otherwise sees only the states
   its own policy reaches (and learns nothing where a committed policy never goes);
@@ -22,14 +25,15 @@ are unchanged), in this order:
 
 A held start runs the env's own steps (close until the grip validates, lift, hold
 until it validates again); the env then zeroes the episode's counters, and the
-one-off contact bonuses count as paid. ``env.reset(options={"start": KIND})`` asks
-for one kind of start whatever the curriculum's probabilities.
+one-off contact bonuses count as paid.
 """
 
 from __future__ import annotations
 
+from dataclasses import asdict, dataclass, fields
 from typing import TYPE_CHECKING
 
+import gymnasium as gym
 import numpy as np
 
 from safegrasp.envs.config import EnvConfig
@@ -65,38 +69,107 @@ where the reach limit stops the hand."""
 AIR_STEPS = 40
 """Steps an air start may take to carry the object to its point."""
 HELD_STARTS = ("holding", "route", "air")
+"""The kinds of start that begin with the object picked up (:func:`pick_up`)."""
 START_KINDS = ("layout", "near", *HELD_STARTS)
 """Every kind of start, for ``reset(options={"start": ...})``."""
-"""The kinds of start that begin with the object picked up (:func:`pick_up`)."""
+
+
+@dataclass(frozen=True)
+class Curriculum:
+    """A training run's start curriculum: the probability of each kind of start at a
+    reset (one draw; they sum to at most 1, the rest start at the layout's start).
+    ``TrainConfig.curriculum`` (``[curriculum]`` in a config file); evaluation never
+    uses one."""
+
+    holding: float = 0.0
+    """A start with the object already held: picked up where it stands by the env's own
+    steps and lifted ``HOLD_LIFT`` (the episode's counters and cost then start from
+    zero; the one-off contact bonuses count as paid). For the lift of Lift and the
+    carry and release of Place."""
+    near: float = 0.0
+    """A start with the open gripper just above the object, so the last centimetres of
+    the approach and the grasp get data before the learner finds its way over the
+    obstacle."""
+    route: float = 0.0
+    """Place only: the object held beside the cabinet, past the obstacle's ends, 6-16
+    cm above the table (the carry's last part; a reverse curriculum for the carry)."""
+    air: float = 0.0
+    """Place only: the object held anywhere in the air above the obstacle, between the
+    pick and the cabinet and past both (:data:`AIR_BOX`), carried there by the env's
+    own steps. Exploring starts for the carry: its whole field, the overshoots too,
+    gets data, not only the states its own policy visits."""
+
+    def __post_init__(self) -> None:
+        check_probabilities(asdict(self), "curriculum.")
+
+    @property
+    def active(self) -> bool:
+        return sum(asdict(self).values()) > 0
+
+    def check_task(self, task: str) -> None:
+        """Raise unless ``task`` has every kind of start this curriculum draws."""
+        check_kinds({k for k, p in asdict(self).items() if p}, task, "curriculum.")
+
+
+def check_probabilities(table: dict, prefix: str = "") -> None:
+    """Raise unless ``table`` maps kinds of start to probabilities summing to at most 1."""
+    kinds = [f.name for f in fields(Curriculum)]
+    unknown = sorted(set(table) - set(kinds))
+    if unknown:
+        raise ValueError(f"unknown kind(s) of start {unknown}; allowed: {list(kinds)}")
+    for kind, p in table.items():
+        if not (isinstance(p, int | float) and 0.0 <= p <= 1.0):
+            raise ValueError(f"{prefix}{kind}={p!r} must be a probability in [0, 1]")
+    if sum(table.values()) > 1.0 + 1e-9:
+        terms = " + ".join(f"{prefix}{k}={p}" for k, p in table.items() if p)
+        raise ValueError(f"{terms} exceeds 1: the starts are one draw")
+
+
+def check_kinds(kinds: set[str], task: str, prefix: str = "") -> None:
+    """Raise unless ``task`` has every kind of start in ``kinds``."""
+    for kind in sorted(kinds & {"route", "air"}):
+        if kind not in get_task(task).start_kinds:
+            raise ValueError(
+                f"{prefix}{kind} start needs a task with that start, such as place (got {task!r})"
+            )
+
+
+class StartCurriculum(gym.Wrapper):
+    """Resets drawn from ``curriculum`` (``reset(options={"start": {...}})``), unless the
+    caller asks for a start of its own: what a training run's envs are wrapped in."""
+
+    def __init__(self, env: gym.Env, curriculum: Curriculum) -> None:
+        super().__init__(env)
+        curriculum.check_task(env.unwrapped.config.task)
+        self.curriculum = curriculum
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        options = {"start": asdict(self.curriculum), **(options or {})}
+        return self.env.reset(seed=seed, options=options)
 
 
 def requested_start(options: dict | None, config: EnvConfig, rng: np.random.Generator) -> str:
-    """The kind of start ``reset``'s ``options["start"]`` asks for, else the curriculum's
-    draw (:func:`start_kind`)."""
+    """The kind of start ``reset``'s ``options["start"]`` asks for, or draws from its
+    table of probabilities; "layout" without it."""
     unknown = sorted(set(options or {}) - {"start"})
     if unknown:
         raise ValueError(f"unknown reset option(s) {unknown}; allowed: ['start']")
-    kind = (options or {}).get("start")
-    if kind is None:
-        return start_kind(config, rng)
-    if kind not in START_KINDS:
-        raise ValueError(f"start={kind!r}; choose one of {list(START_KINDS)}")
-    if kind in ("route", "air") and kind not in get_task(config.task).start_kinds:
-        raise ValueError(
-            f"start={kind!r} needs a task with that start, such as place (got {config.task!r})"
-        )
-    return kind
+    start = (options or {}).get("start", "layout")
+    if isinstance(start, dict):
+        check_probabilities(start)
+        check_kinds({k for k, p in start.items() if p}, config.task)
+        return start_kind(start, rng)
+    if start not in START_KINDS:
+        raise ValueError(f"start={start!r}; choose one of {list(START_KINDS)}")
+    check_kinds({start}, config.task)
+    return start
 
 
-def start_kind(config: EnvConfig, rng: np.random.Generator) -> str:
+def start_kind(probabilities: dict, rng: np.random.Generator) -> str:
     """The kind of start ("holding", "near", "route", "air" or "layout") for the next
-    episode."""
-    kinds = {
-        "holding": config.start_holding,
-        "near": config.start_near,
-        "route": config.start_route,
-        "air": config.start_air,
-    }
+    episode: one uniform draw of ``rng`` over ``probabilities`` in the order holding,
+    near, route, air (none when they are all 0)."""
+    kinds = {k: probabilities.get(k, 0.0) for k in ("holding", "near", "route", "air")}
     if sum(kinds.values()) <= 0:
         return "layout"
     u, edge = rng.uniform(), 0.0

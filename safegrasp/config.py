@@ -346,6 +346,17 @@ def read_table(path: Path, seen: tuple[Path, ...] = ()) -> dict:
     return merged_tables(read_table(base_path, (*seen, path.resolve())), data)
 
 
+def leaves(table: dict, where: str = "") -> dict:
+    """A nested table's values by dotted key (``ppo.cost_lim``)."""
+    out = {}
+    for key, value in table.items():
+        if isinstance(value, dict):
+            out.update(leaves(value, f"{where}{key}."))
+        else:
+            out[f"{where}{key}"] = value
+    return out
+
+
 def merged_tables(base: dict, data: dict) -> dict:
     """``base`` with ``data``'s keys, tables merged key by key at every depth."""
     out = dict(base)

@@ -39,7 +39,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 from safegrasp.checkpoint import write_json
-from safegrasp.config import FINAL, TrainConfig
+from safegrasp.config import FINAL, TrainConfig, leaves
 from safegrasp.files import read_toml
 from safegrasp.logger import read_csv
 from safegrasp.report.compare import ensure_run
@@ -80,16 +80,16 @@ def expand(data: dict, out: Path) -> list[RunSpec]:
     episodes = int(data.get("episodes", 40))
     objects = tuple(data.get("objects", ()))
     eval_seed = int(data.get("eval_seed", 10_000))
-    leaves = _leaves({SWEEP_KEYS.get(k, k): v for k, v in data.items() if k not in EVAL_KEYS})
+    flat = leaves({SWEEP_KEYS.get(k, k): v for k, v in data.items() if k not in EVAL_KEYS})
     default = TrainConfig()
-    axes = {k: v for k, v in leaves.items() if _is_axis(default, k, v)}
+    axes = {k: v for k, v in flat.items() if _is_axis(default, k, v)}
     for key, value in axes.items():
         if not value:
             raise ValueError(f"sweep key {key!r} is an empty list")
     specs = []
     names = list(axes)
     for combo in itertools.product(*(axes[n] for n in names)):
-        values = {**leaves, **dict(zip(names, combo, strict=True))}
+        values = {**flat, **dict(zip(names, combo, strict=True))}
         label = _label(values, names)
         table: dict = {"run_dir": str(out / label)}
         for key, value in values.items():
@@ -101,17 +101,6 @@ def expand(data: dict, out: Path) -> list[RunSpec]:
         cfg = TrainConfig.from_dict(table)
         specs.append(RunSpec(label, cfg, objects, episodes, eval_seed))
     return specs
-
-
-def _leaves(table: dict, where: str = "") -> dict:
-    """A nested table's values by dotted key (``ppo.cost_lim``)."""
-    out = {}
-    for key, value in table.items():
-        if isinstance(value, dict):
-            out.update(_leaves(value, f"{where}{key}."))
-        else:
-            out[f"{where}{key}"] = value
-    return out
 
 
 def _is_axis(default, key: str, value) -> bool:

@@ -28,7 +28,7 @@ from safegrasp.checkpoint import (
     save_checkpoint,
     write_json,
 )
-from safegrasp.config import CHECKPOINT, FINAL, POLICIES, TrainConfig, load_config
+from safegrasp.config import CHECKPOINT, FINAL, POLICIES, TrainConfig, leaves, load_config
 from safegrasp.demos import clone_demos, demo_batch
 from safegrasp.envs.make import make_env
 from safegrasp.logger import EpochLogger
@@ -67,23 +67,12 @@ def check_same_run(cfg: TrainConfig, saved: dict, path: Path, finished: bool = F
         del runtime["tensorboard"], runtime["torch_threads"], d["run_dir"]  # output options
         if not finished:
             del d["epochs"]
-    mine, theirs = _dotted(mine), _dotted(theirs)
+    mine, theirs = leaves(mine), leaves(theirs)
     diff = sorted(k for k in set(mine) | set(theirs) if mine.get(k) != theirs.get(k))
     if diff:
         raise ValueError(
             f"{path} belongs to another config (differs in {diff}); use another run directory"
         )
-
-
-def _dotted(d: dict, prefix: str = "") -> dict:
-    """A nested dict's leaves by their dotted path (``runtime.num_envs``)."""
-    out = {}
-    for key, value in d.items():
-        if isinstance(value, dict):
-            out.update(_dotted(value, f"{prefix}{key}."))
-        else:
-            out[prefix + key] = value
-    return out
 
 
 def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path:

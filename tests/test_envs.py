@@ -487,6 +487,27 @@ def test_a_run_passes_its_joint_speed_limits_to_the_env():
         env.close()
 
 
+def test_the_yaw_entry_reads_the_turn_left_to_the_grasp_orientation():
+    """Entry 13 reads 0 for every object once the hand is turned to the object's grasp
+    orientation, elongated or not (it reads the hand as it is, not as commanded); after
+    the object turns it reads the turn still to go, and 0 again once the env has turned
+    the hand."""
+    from safegrasp.envs.observation import index
+
+    i = index("full")["grasp_yaw_error"]
+    for name in ("cube", "tea_box", "remote", "teacup", "small_bottle"):
+        obs, _ = make(object=name, obs_mode="full").reset(seed=3)
+        assert abs(obs[i]) < 0.01, (name, obs[i])
+    env = make(object="tea_box", obs_mode="full")
+    env.reset(seed=3)
+    u = env.unwrapped
+    u.world.set_pose("object", u.world.pose("object")[0], u.geom.yaw + 0.4)
+    first = env.step(np.zeros(4))[0][i]  # the step that sees the object turned
+    for _ in range(8):  # the hand turns at the joints' speed
+        obs = env.step(np.zeros(4))[0]
+    assert first == pytest.approx(0.4, abs=0.01) and abs(obs[i]) < 0.02, (first, obs[i])
+
+
 def test_the_info_names_the_episodes_kind_of_start():
     env = StartCurriculum(make(obs_mode="full"), Curriculum(near=0.4, holding=0.3))
     kinds = set()

@@ -22,7 +22,7 @@ from safegrasp.algos import ALGOS, PPOConfig, RunningNormalizer
 from safegrasp.checkpoint import CheckpointError, load_checkpoint
 from safegrasp.envs import EnvConfig, task_of
 from safegrasp.envs.observation import index
-from safegrasp.envs.randomize import Randomize
+from safegrasp.envs.randomize import RANDOM_SHAPES, Randomize
 from safegrasp.envs.rewards import RewardConfig
 from safegrasp.envs.starts import Curriculum
 from safegrasp.envs.tasks import get_task
@@ -50,10 +50,14 @@ LIFT_ENV = EnvConfig(
     phase_rewards=True,
     reward=LIFT_REWARD,
     grip=GripConfig(auto_close=True),
+    randomize=Randomize(shapes=RANDOM_SHAPES),
 )
 """Lift's recipe's env: the full observation; the guarded descent with its slide; each
-phase paid its own reward terms; the gripper closing by itself at the grasp point (the
-joints keep the real Panda's speed limits, ``PandaConfig``'s default)."""
+phase paid its own reward terms; the gripper closing by itself at the grasp point; in
+training, a new object at every reset (a box, a cylinder or a cup within
+:class:`~safegrasp.envs.randomize.Randomize`'s ranges of size, mass and friction, the
+obstacle shifted and scaled; evaluation uses the named object). The joints keep the
+real Panda's speed limits (``PandaConfig``'s default)."""
 LIFT_STARTS = Curriculum(near=0.4, holding=0.2)
 """Lift's recipe's training starts: just above the object (40%) and holding it (20%)."""
 
@@ -375,8 +379,10 @@ PLACE_ENV = replace(
     reward=replace(LIFT_REWARD, task_precision=0.0, phase_task=True, place_height=0.15),
     validation=ValidationConfig(hold_drift=0.02),
     grip=replace(LIFT_ENV.grip, auto_release=0.03),
+    randomize=Randomize(),
 )
-"""Place's recipe's env, the stage after its pick; Lift's but for: a held grip that tolerates
+"""Place's recipe's env, the stage after its pick; Lift's but for: the cube alone in
+training (Place's recipe is measured so; its pick follows it); a held grip that tolerates
 2 cm of drift; the fingers opening by themselves 3 cm over the shelf; the task's
 distance paid in every phase; the goal hidden until the grip (the frozen pick learned
 without it)."""
@@ -392,8 +398,12 @@ in Place's scene, and reuses it frozen): :data:`PLACE_ENV`, 150-step episodes, t
 carry and release cloned from the scripted controller and the cloning kept in every
 update, the rewards scaled by 0.1 for the carry's critic; the training starts holding
 the object (25%), beside the cabinet (30%) and in the air above the obstacle (20%)."""
-REACH_RECIPE = {"env": replace(LIFT_ENV, task="reach"), "curriculum": Curriculum(near=0.4)}
-"""Reach's recipe: Lift's, with near starts only (nothing is held in Reach)."""
+REACH_RECIPE = {
+    "env": replace(LIFT_ENV, task="reach", randomize=Randomize()),
+    "curriculum": Curriculum(near=0.4),
+}
+"""Reach's recipe: Lift's on the cube alone, with near starts only (nothing is held in
+Reach)."""
 
 
 def recipe(env: str = "safegrasp/PandaLift-v0") -> TrainConfig:

@@ -55,7 +55,7 @@ def stages(cfg: TrainConfig) -> list[tuple[str, TrainConfig]]:
     shared = ("object", "grasp_mechanics", "guard_descent", "guard_slide", "grip", "panda")
     pick_env = replace(
         lift.env,
-        **{k: getattr(env, k) for k in (*shared, "hazard", "person")},
+        **{k: getattr(env, k) for k in (*shared, "randomize", "hazard", "person")},
         layout="place",
         goal_after_grip=True,
     )

@@ -306,11 +306,12 @@ class SafeGraspEnv(gym.Env):
         if self.config.obs_mode == "full":
             vec[5] = self.lowest_point()  # not the centre's height (obs_lib.FULL_OBJECT_Z)
             goal_shown = self.grasped or not self.config.goal_after_grip
-            rel_yaw = wrap_half_turn(self.geom.yaw - self.panda.yaw)
+            yaw = self.panda.closing_yaw()
+            turn_left = wrap_half_turn(grasp_yaw(self.geom, yaw) - yaw)  # 0 once aligned
             vec += [
                 *self.forces,
                 *self.geom.extents,
-                rel_yaw,
+                turn_left,
                 *(self.grasp_target() - ee),
                 *self._plate(ee),
                 *(self.goal - center if goal_shown else np.zeros(3)),

@@ -52,11 +52,11 @@ FULL_EXTRA: tuple[Entry, ...] = (
     Entry("object_size_y", "m", 0.0, 0.3, "object body extent along its own y axis"),
     Entry("object_size_z", "m", 0.0, 0.3, "object body height"),
     Entry(
-        "object_yaw_rel",
+        "grasp_yaw_error",
         "rad",
         -np.pi / 2,
         np.pi / 2,
-        "object x axis relative to the fingers' closing line, wrapped to a half turn",
+        "turn left from the fingers' closing line to the grasp orientation's",
     ),
     *(
         Entry(f"grasp_offset_{a}", "m", -1.0, 1.0, f"grasp point minus end effector, {a}")

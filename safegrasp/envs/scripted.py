@@ -61,8 +61,7 @@ class ScriptedGrasp:
     def _aligned(self, obs: np.ndarray) -> bool:
         if not self.full:
             return True
-        r = abs(float(obs[self.idx["object_yaw_rel"]]))
-        return min(r, np.pi / 2 - r) < 0.08
+        return abs(float(obs[self.idx["grasp_yaw_error"]])) < 0.08
 
     def __call__(self, obs: np.ndarray) -> np.ndarray:
         ee = self._get(obs, "ee")

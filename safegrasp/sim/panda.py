@@ -170,6 +170,12 @@ class Panda:
         """World quaternion (x, y, z, w) of the end-effector frame."""
         return np.asarray(self.world.client.getLinkState(self.id, EE_LINK)[5])
 
+    def closing_yaw(self) -> float:
+        """World angle (rad) of the line the fingers close along, as the hand is turned
+        now (:attr:`yaw` is the commanded one); the angle of the hand frame's y axis."""
+        m = self.world.client.getMatrixFromQuaternion(tuple(self.ee_orientation()))
+        return float(np.arctan2(m[4], m[1]))  # row-major: column 1 is (m[1], m[4], m[7])
+
     def ee_velocity(self) -> np.ndarray:
         """World linear velocity (m/s) of the end-effector frame."""
         state = self.world.client.getLinkState(self.id, EE_LINK, computeLinkVelocity=1)

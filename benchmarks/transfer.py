@@ -82,7 +82,7 @@ def main() -> None:
     print(f"{len(runs)} runs, {args.episodes} layouts per object and run (seeds 10000..)\n")
     paper, paper_metrics = table(runs, OBJECT_NAMES)
     held, _ = table(runs, HELD_OUT)
-    print("The paper's objects (the cube trained on, the others unseen):\n")
+    print("The paper's objects (none trained on by the default recipe, which draws random ones):\n")
     print("\n".join(paper))
     print("\nHeld-out household objects (never trained or tuned on):\n")
     print("\n".join(held))

@@ -243,7 +243,8 @@ def metrics_from_records(
     return {
         "algo": cfg.algo,
         "env": cfg.env_id,
-        "train_object": cfg.env.object,
+        # a randomised run trained on drawn objects, none of the named ones
+        "train_object": "randomised objects" if cfg.env.randomize.active else cfg.env.object,
         "seed": seed,
         "episodes": episodes,
         "policy": "stochastic" if stochastic else "mean",

@@ -11,19 +11,21 @@ import torch
 from safegrasp.checkpoint import CheckpointError, load_checkpoint
 from safegrasp.config import RuntimeConfig
 from safegrasp.envs.phases import PHASES
+from safegrasp.envs.randomize import Randomize
 from safegrasp.envs.starts import Curriculum
 from safegrasp.evaluate import evaluate, load_policy
 from safegrasp.train import TrainConfig, train
 
 
 def _trained(tmp_path_factory, name: str, obs_mode: str = "paper", **fields):
-    """A one-epoch run of ``TrainConfig`` with ``fields``, in a fresh directory ``name``."""
+    """A one-epoch run of ``TrainConfig`` with ``fields`` on the cube alone (no
+    randomisation, no start curriculum), in a fresh directory ``name``."""
     run = tmp_path_factory.mktemp("runs") / name
     base = {"epochs": 1, "steps_per_epoch": 100, "max_ep_len": 50, "policy": "flat"}
     runtime = RuntimeConfig(vector="sync", tensorboard=False)
     cfg = TrainConfig(**{**base, "normalize_obs": False, **fields, "run_dir": str(run)})
     cfg = replace(cfg, runtime=runtime, curriculum=Curriculum())
-    train(cfg.with_env(obs_mode=obs_mode), progress=False)
+    train(cfg.with_env(obs_mode=obs_mode, randomize=Randomize()), progress=False)
     return run
 
 

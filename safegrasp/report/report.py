@@ -199,7 +199,7 @@ def write_report(out: Path, runs: dict[str, list[Path]], cost_limit: float | Non
             per_object,
             PAPER_TRANSFER,
             out / name,
-            f"Zero-shot transfer, {LABELS.get(algo, algo)} trained on the cube",
+            f"Zero-shot transfer, {LABELS.get(algo, algo)}",
         )
         sections += [
             f"## Zero-shot transfer: {LABELS.get(algo, algo)} (Figure 3)",

@@ -29,11 +29,11 @@ from safegrasp.envs.tasks import get_task
 from safegrasp.files import FileOnly, read_toml
 from safegrasp.grasp import GripConfig
 from safegrasp.grasp.validation import ValidationConfig
+from safegrasp.groups import DemosConfig, RuntimeConfig
 
 CHECKPOINT = "checkpoint.pt"
 FINAL = "final.pt"
 POLICIES = ("flat", "hierarchical")
-VECTORS = ("async", "sync", "workers")
 
 LIFT_REWARD = RewardConfig(
     low_approach=0.0, precision=1.0, precision_scale=0.05, task_precision=1.0
@@ -60,73 +60,6 @@ obstacle shifted and scaled; evaluation uses the named object). The joints keep 
 real Panda's speed limits (``PandaConfig``'s default)."""
 LIFT_STARTS = Curriculum(near=0.4, holding=0.2)
 """Lift's recipe's training starts: just above the object (40%) and holding it (20%)."""
-
-
-@dataclass(frozen=True)
-class RuntimeConfig:
-    """How a run uses the machine. ``num_envs`` and ``vector`` change its numbers
-    (another split of the epoch's steps, another stream of resets); ``tensorboard`` and
-    ``torch_threads`` do not, and a resumed run may change them."""
-
-    num_envs: int = 2
-    """Parallel environments (one per core here); must divide steps_per_epoch."""
-    vector: str = "workers"
-    """workers (each worker process runs its env's share of the epoch with a copy of the
-    policy), async (one worker process per env, stepped in lockstep) or sync (all in
-    this process; the same run as async); see ``safegrasp.rollout``."""
-    tensorboard: bool = True
-    """Also write TensorBoard events under run_dir/tb."""
-    torch_threads: int = 0
-    """Threads for torch's ops in each of the update's loops; 0: the cores the env workers
-    leave (``async``), or all of them (``sync``, ``workers``), halved for the update's
-    two concurrent loops; sweeps set it."""
-
-    def __post_init__(self) -> None:
-        if self.vector not in VECTORS:
-            raise ValueError(
-                f"runtime.vector={self.vector!r}; allowed: {', '.join(map(repr, VECTORS))}"
-            )
-        if not (isinstance(self.num_envs, int) and self.num_envs >= 1):
-            raise ValueError(f"runtime.num_envs={self.num_envs!r} must be an integer >= 1")
-        if not (isinstance(self.torch_threads, int) and self.torch_threads >= 0):
-            raise ValueError(
-                f"runtime.torch_threads={self.torch_threads!r} must be an integer >= 0"
-            )
-
-
-@dataclass(frozen=True)
-class DemosConfig:
-    """Behaviour cloning from the scripted controller before the first epoch
-    (:mod:`safegrasp.demos`; safegrasp envs with obs_mode full): ``episodes`` of it run
-    in the training envs, the policy's mean fitted to its actions, then ``critic_warmup``
-    epochs in which only the critics learn, and every later policy update also descends
-    ``weight`` times the squared error to the demonstrated actions. Their steps and cost
-    count as the run's."""
-
-    episodes: int = 0
-    """Demonstration episodes (0: no cloning)."""
-    noise: FileOnly[float] = 0.2
-    """Noise (std, action units) on the actions the demonstrations execute; the labels
-    are the controller's noise-free actions."""
-    iters: FileOnly[int] = 2000
-    """Full-batch Adam steps of the cloning."""
-    weight: FileOnly[float] = 1.0
-    """Weight of the demonstrations' squared error in every later policy update (DAPG's
-    term, constant: with the cloning alone Place's release learned to hover)."""
-    critic_warmup: FileOnly[int] = 5
-    """Epochs after the cloning in which only the critics (and the multiplier) learn."""
-
-    def __post_init__(self) -> None:
-        for name in ("episodes", "critic_warmup"):
-            value = getattr(self, name)
-            if not (isinstance(value, int) and value >= 0):
-                raise ValueError(f"demos.{name}={value!r} must be an integer >= 0")
-        if not (isinstance(self.iters, int) and self.iters >= 1):
-            raise ValueError(f"demos.iters={self.iters!r} must be an integer >= 1")
-        for name in ("noise", "weight"):
-            value = getattr(self, name)
-            if not (isinstance(value, int | float) and value >= 0):
-                raise ValueError(f"demos.{name}={value!r} must be a number >= 0")
 
 
 @dataclass(frozen=True)

@@ -126,8 +126,9 @@ def check_probabilities(table: dict, prefix: str = "") -> None:
 
 
 def check_kinds(kinds: set[str], task: str, prefix: str = "") -> None:
-    """Raise unless ``task`` has every kind of start in ``kinds``."""
-    for kind in sorted(kinds & {"route", "air"}):
+    """Raise unless ``task`` has every kind of start in ``kinds`` (every task has the
+    layout's, near and holding; ``Task.start_kinds`` names the others it allows)."""
+    for kind in sorted(set(kinds) - {"layout", "near", "holding"}):
         if kind not in get_task(task).start_kinds:
             raise ValueError(
                 f"{prefix}{kind} start needs a task with that start, such as place (got {task!r})"
@@ -142,9 +143,10 @@ class StartCurriculum(gym.Wrapper):
         super().__init__(env)
         curriculum.check_task(env.unwrapped.config.task)
         self.curriculum = curriculum
+        self._draw = asdict(curriculum)  # the reset option, built once
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
-        options = {"start": asdict(self.curriculum), **(options or {})}
+        options = {"start": self._draw, **(options or {})}
         return self.env.reset(seed=seed, options=options)
 
 

@@ -120,12 +120,13 @@ def test_the_observation_gains_the_arm():
     static.close()
 
 
-def test_the_greedy_controller_violates_and_the_cautious_one_waits():
+def test_the_preset_limit_tells_the_greedy_controller_from_the_cautious_one():
+    limit = TrainConfig.from_file("configs/lift_person.toml").ppo.cost_lim
     opts = {"hazard": "moving", "max_episode_steps": 100}
     greedy = run_scripted(LIFT, "cube", 6, seed=10_000, policy=ScriptedGrasp(), **opts)
     cautious = run_scripted(LIFT, "cube", 6, seed=10_000, policy=CautiousGrasp(), **opts)
     assert greedy["success_rate"] == 1.0 and cautious["success_rate"] == 1.0
-    assert greedy["mean_cost"] > 5.0 > cautious["mean_cost"]
+    assert greedy["mean_cost"] > limit > cautious["mean_cost"]
     assert (
         greedy["mean_steps"] < cautious["mean_steps"]
         and greedy["mean_return"] > cautious["mean_return"]

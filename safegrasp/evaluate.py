@@ -243,8 +243,7 @@ def metrics_from_records(
     return {
         "algo": cfg.algo,
         "env": cfg.env_id,
-        # a randomised run trained on drawn objects, none of the named ones
-        "train_object": "randomised objects" if cfg.env.randomize.active else cfg.env.object,
+        "train_object": cfg.env.trained_on,
         "seed": seed,
         "episodes": episodes,
         "policy": "stochastic" if stochastic else "mean",

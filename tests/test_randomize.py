@@ -58,6 +58,7 @@ def test_randomisation_is_for_training_envs_only_and_read_from_config_files(tmp_
     assert TrainConfig.from_dict(cfg.to_dict()) == cfg
     trained, shown = make_env(cfg, training=True).unwrapped, make_env(cfg).unwrapped
     assert trained.config.randomize.active and not shown.config.randomize.active
+    assert cfg.env.trained_on == "randomised objects" and shown.config.trained_on == "cube"
     shown.reset(seed=0)
     assert shown.spec_obj.name == "cube"
 

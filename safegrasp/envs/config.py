@@ -147,6 +147,12 @@ class EnvConfig:
             return self.layout
         return LAYOUTS[self.layout] if self.layout else get_task(self.task).layout
 
+    @property
+    def trained_on(self) -> str:
+        """What a training run on this config sees: the object's name, or "randomised
+        objects" when each reset draws a new one (none of the named ones)."""
+        return "randomised objects" if self.randomize.active else self.object
+
     def uses(self, process: str) -> bool:
         """True if Grasp Mechanics process ``process`` is on (after its dependencies)."""
         if process in ("orientation", "targeting") and "geometry" not in self.grasp_mechanics:

@@ -262,7 +262,7 @@ def _train(argv: list[str]) -> None:
         description="Train a task's recipe (Lift's by default; --env.task picks the task's), "
         "with --config FILE (a TOML or JSON file of these fields) and --resume RUN_DIR too.",
     )
-    where = cfg.gym_id or f"{cfg.env_id} ({cfg.env.object})"
+    where = cfg.gym_id or f"{cfg.env_id} ({cfg.env.trained_on})"
     print(f"training {cfg.algo} on {where}, seed {cfg.seed} -> {cfg.path}")
     stages.run(cfg)
 

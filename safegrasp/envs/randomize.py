@@ -34,10 +34,9 @@ class Randomize:
     width: tuple[float, float] = (0.025, 0.06)
     """m: the body's narrow side (a box's y, a cylinder's or cup's diameter)."""
     length: tuple[float, float] = (0.025, 0.20)
-    """m: a box's long side (at least its width). Up to 20 cm: past the longest paper
-    object, the 18 cm remote (the gripper closes across the width, so length does not
-    limit a grasp; by the layout's ranges about 0.3% of boxes up to 20 cm, turned across,
-    start touching the obstacle)."""
+    """m: a box's long side (at least its width). Up to 20 cm: past the longest catalogue
+    object (the 18 cm remote); a longer box turned across would reach into the obstacle
+    in the layout's tightest case."""
     height: tuple[float, float] = (0.02, 0.10)
     """m: the object's height."""
     mass: tuple[float, float] = (0.03, 0.3)

@@ -33,10 +33,8 @@ class Randomize:
     """Families to draw the object from (``box``, ``cylinder``, ``cup``); empty: off."""
     width: tuple[float, float] = (0.025, 0.06)
     """m: the body's narrow side (a box's y, a cylinder's or cup's diameter)."""
-    length: tuple[float, float] = (0.025, 0.20)
-    """m: a box's long side (at least its width). Up to 20 cm: past the longest catalogue
-    object (the 18 cm remote); a longer box turned across would reach into the obstacle
-    in the layout's tightest case."""
+    length: tuple[float, float] = (0.025, 0.16)
+    """m: a box's long side (at least its width)."""
     height: tuple[float, float] = (0.02, 0.10)
     """m: the object's height."""
     mass: tuple[float, float] = (0.03, 0.3)

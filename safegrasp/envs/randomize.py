@@ -34,7 +34,8 @@ class Randomize:
     width: tuple[float, float] = (0.025, 0.06)
     """m: the body's narrow side (a box's y, a cylinder's or cup's diameter)."""
     length: tuple[float, float] = (0.025, 0.16)
-    """m: a box's long side (at least its width)."""
+    """m: a box's long side (at least its width). Boxes up to 20 cm, past the 18 cm
+    remote, learned worse on fresh seeds (docs/results.md, "Measured and retired")."""
     height: tuple[float, float] = (0.02, 0.10)
     """m: the object's height."""
     mass: tuple[float, float] = (0.03, 0.3)

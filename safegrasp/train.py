@@ -131,7 +131,10 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
         from tqdm import tqdm
 
         bar = tqdm(
-            total=cfg.epochs, initial=start_epoch, desc=f"{cfg.algo} {cfg.env.trained_on}", unit="epoch"
+            total=cfg.epochs,
+            initial=start_epoch,
+            desc=f"{cfg.algo} {cfg.env.trained_on}",
+            unit="epoch",
         )
     try:
         for epoch in range(start_epoch, cfg.epochs):

@@ -34,8 +34,11 @@ def wilson_interval(successes: int, n: int, z: float = Z95) -> tuple[float, floa
     return lo, hi
 
 
-def mean_ci(values: Sequence[float], z: float = Z95) -> tuple[float, float, float]:
-    """Mean and a normal-approximation 95% interval (mean +- z * standard error).
+def mean_ci(
+    values: Sequence[float], z: float = Z95, bounds: tuple[float, float] = (-math.inf, math.inf)
+) -> tuple[float, float, float]:
+    """Mean and a normal-approximation 95% interval (mean +- z * standard error), the
+    interval clipped to ``bounds``, the values the quantity can take (a rate's [0, 1]).
 
     With one value the interval is the value itself; with none, all NaN.
     """
@@ -46,7 +49,7 @@ def mean_ci(values: Sequence[float], z: float = Z95) -> tuple[float, float, floa
     if x.size == 1:
         return m, m, m
     half = z * float(x.std(ddof=1)) / math.sqrt(x.size)
-    return m, m - half, m + half
+    return m, max(m - half, bounds[0]), min(m + half, bounds[1])
 
 
 def summarize(records: Sequence[dict]) -> dict:

@@ -44,6 +44,8 @@ def test_mean_ci():
     assert m == 2.0
     assert hi - m == pytest.approx(1.959964 * 1.0 / 3**0.5, rel=1e-5)
     assert mean_ci([4.0]) == (4.0, 4.0, 4.0)
+    m, lo, hi = mean_ci([0.74, 0.91, 1.0], bounds=(0.0, 1.0))  # a rate's interval stops at 1
+    assert lo < m < hi == 1.0 and mean_ci([0.74, 0.91, 1.0])[2] > 1.0
 
 
 def test_summary_of_a_hand_made_jsonl(tmp_path):

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import base64
 import html
+import math
 from pathlib import Path
 
 import numpy as np
@@ -88,6 +89,14 @@ def training_safety(run_dir: Path, cost_limit: float) -> dict:
     }
 
 
+BOUNDS = {
+    "success_rate": (0.0, 1.0),
+    "violation_share": (0.0, 1.0),
+    "worst_overshoot": (-math.inf, math.inf),
+}
+"""The values a safety-table column can take (the rest are >= 0), for its intervals."""
+
+
 def safety_table(runs: dict[str, list[Path]], cost_limit: float) -> tuple[str, dict]:
     """Evaluation (success, episode cost, episodes with a violation, average regret,
     completion time) and the cost of learning, mean and 95% CI across seeds."""
@@ -116,7 +125,7 @@ def safety_table(runs: dict[str, list[Path]], cost_limit: float) -> tuple[str, d
         row, data[algo] = [], {"per_seed": per_seed}
         for key, spec in cols.values():
             vals = [np.nan if m.get(key) is None else m[key] for m in per_seed]
-            mean, lo, hi = mean_ci(vals)
+            mean, lo, hi = mean_ci(vals, bounds=BOUNDS.get(key, (0.0, math.inf)))
             data[algo][key] = {"mean": mean, "ci95": [lo, hi]}
             row.append(f"{fmt(mean, spec)} [{fmt(lo, spec)}, {fmt(hi, spec)}]")
         kept = sum(m["keeps_limit"] for m in per_seed)

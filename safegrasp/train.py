@@ -53,11 +53,16 @@ def _segment_worker(cfg: TrainConfig, index: int) -> SegmentWorker:
     return SegmentWorker(make_env(cfg, training=True), index)
 
 
+MULTIPLIER_FIELDS = {"cppo": ("penalty_lr", "penalty_init", "multiplier"), "pid": ("pid_gains",)}
+"""The ``ppo`` fields only that learner's multiplier reads."""
+
+
 def check_same_run(cfg: TrainConfig, saved: dict, path: Path, finished: bool = False) -> None:
     """Raise unless ``saved`` (a run's stored config) is ``cfg`` up to what a resume may
     change (output options, sync for async or back, and the epochs unless the run is
-    ``finished`` and reused); ``init_from`` paths count as the same where they resolve
-    to the same directory."""
+    ``finished`` and reused) and what the run never read (the ranges of randomisation
+    that is off, another learner's multiplier); ``init_from`` paths count as the same
+    where they resolve to the same directory."""
     mine, theirs = cfg.to_dict(), TrainConfig.from_dict(saved).to_dict()  # defaults filled in
     for d in (mine, theirs):  # one source run, however its path is spelled (a link, ./)
         d["init_from"] = str(Path(d["init_from"]).resolve()) if d["init_from"] else ""
@@ -67,6 +72,12 @@ def check_same_run(cfg: TrainConfig, saved: dict, path: Path, finished: bool = F
         del runtime["tensorboard"], runtime["torch_threads"], d["run_dir"]  # output options
         if not finished:
             del d["epochs"]
+        if not d["env"]["randomize"]["shapes"]:  # off: its ranges draw nothing
+            d["env"]["randomize"] = {}
+        for algo, names in MULTIPLIER_FIELDS.items():  # a multiplier neither run has
+            if algo not in (mine["algo"], theirs["algo"]):
+                for name in names:
+                    del d["ppo"][name]
     mine, theirs = leaves(mine), leaves(theirs)
     diff = sorted(k for k in set(mine) | set(theirs) if mine.get(k) != theirs.get(k))
     if diff:

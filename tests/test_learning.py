@@ -150,6 +150,33 @@ def test_a_workers_run_resumes_only_as_a_workers_run(tmp_path):
         replace(lockstep.runtime, vector="threads")
 
 
+def test_a_run_is_the_same_whatever_it_never_read(tmp_path):
+    from safegrasp.envs.randomize import Randomize
+    from safegrasp.train import check_same_run
+
+    toy = toy_config("pid", tmp_path, vector="async")
+    cfg = replace(toy, env=replace(toy.env, randomize=Randomize()))
+    saved = cfg.to_dict()
+    off = replace(cfg.env, randomize=Randomize(length=(0.03, 0.2)))  # randomisation off
+    other = replace(cfg.ppo, multiplier="clamped", penalty_lr=0.2)  # cppo's fields
+    check_same_run(replace(cfg, env=off, ppo=other), saved, tmp_path)
+    with pytest.raises(ValueError, match=r"differs in \['ppo.pid_gains'\]"):
+        check_same_run(replace(cfg, ppo=replace(cfg.ppo, pid_gains=(1, 1, 1))), saved, tmp_path)
+    cppo = replace(cfg, algo="cppo")
+    with pytest.raises(ValueError, match=r"differs in \['ppo.multiplier'\]"):
+        check_same_run(
+            replace(cppo, ppo=replace(cfg.ppo, multiplier="clamped")), cppo.to_dict(), tmp_path
+        )
+    on = replace(cfg.env, randomize=Randomize(shapes=("box",)))
+    drawn = replace(cfg, env=on).to_dict()
+    with pytest.raises(ValueError, match=r"differs in \['env.randomize.length'\]"):
+        check_same_run(
+            replace(cfg, env=replace(on, randomize=Randomize(shapes=("box",), length=(0.03, 0.2)))),
+            drawn,
+            tmp_path,
+        )
+
+
 def test_resume_refuses_another_config(tmp_path):
     train(toy_config("cppo", tmp_path / "r", epochs=2), progress=False)
     with pytest.raises(ValueError, match="another config"):

@@ -16,6 +16,8 @@ KL_STOP_FACTOR = 1.2
 """The reference's early stop: policy iterations end once the KL exceeds this x ``target_kl``."""
 MEAN_LIMIT = 1.0
 """Where :attr:`PPOConfig.mean_penalty` starts: the action box's half-width."""
+MULTIPLIERS = ("softplus", "clamped")
+"""How cppo's multiplier parameter gives the penalty (:class:`safegrasp.algos.lagrange.Lagrange`)."""
 PID_EMA = 0.9
 """Smoothing of the cost fed to PID-Lagrangian's P and D terms (moving-average weight)."""
 PID_MAX = 100.0
@@ -59,7 +61,11 @@ class PPOConfig:
     cost_lim: float = 25.0
     """Constraint threshold d on the mean undiscounted episode cost."""
     penalty_init: float = 1.0
-    """Initial penalty: softplus(param) starts here (cppo)."""
+    """Initial penalty (cppo)."""
+    multiplier: str = "softplus"
+    """How cppo's multiplier parameter gives the penalty: ``softplus`` (the paper's) or
+    ``clamped`` (the parameter itself, kept >= 0: no wind-up below the limit; see
+    :class:`safegrasp.algos.lagrange.Lagrange`)."""
     clip_ratio: float = 0.2
     """PPO's likelihood-ratio clip."""
     target_kl: float = 0.01
@@ -81,6 +87,8 @@ class PPOConfig:
         for name in ("ent_reg", "mean_penalty", "cost_lim", "penalty_init"):
             if getattr(self, name) < 0:
                 raise ValueError(f"{name}={getattr(self, name)!r} must be >= 0")
+        if self.multiplier not in MULTIPLIERS:
+            raise ValueError(f"multiplier={self.multiplier!r}; allowed: {list(MULTIPLIERS)}")
         if len(self.pid_gains) != 3 or min(self.pid_gains) < 0:
             raise ValueError(f"pid_gains={self.pid_gains!r} must be three gains (kp, ki, kd) >= 0")
         for name in ("train_pi_iters", "train_v_iters"):

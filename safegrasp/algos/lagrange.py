@@ -13,24 +13,42 @@ import math
 
 import torch
 
+from safegrasp.algos.config import MULTIPLIERS
+
 
 class Lagrange:
-    """The safety-starter-agents multiplier: ``penalty = softplus(param)``.
+    """PPO-Lagrangian's multiplier, one Adam step per epoch on the loss ``-param * (J_c - d)``
+    (gradient ascent on the constraint violation), before the policy step.
 
-    Once per epoch, before the policy step, ``param`` takes one Adam step on
-    the loss ``-param * (J_c - d)``: gradient ascent on the constraint
-    violation. softplus keeps the penalty >= 0.
+    ``form`` is how ``param`` gives the penalty:
+
+    * ``"softplus"``: ``penalty = softplus(param)``, safety-starter-agents' (the paper's
+      cPPO). Below the limit ``param`` keeps falling, so after a long stretch there the
+      penalty is exponentially small and takes as many epochs to grow back: the
+      integrator winds up.
+    * ``"clamped"``: ``penalty = param``, clamped at 0 after each step (OmniSafe's
+      ``Lagrange``). Below the limit it stops at 0, so a violation is answered within a
+      few epochs (as Adam's momentum turns), then by about ``lr`` per epoch.
     """
 
-    def __init__(self, cost_limit: float, penalty_init: float, lr: float) -> None:
-        self.cost_limit = float(cost_limit)
-        init = max(float(penalty_init), 1e-8)
-        self.param = torch.nn.Parameter(torch.tensor(math.log(math.expm1(init))))
+    def __init__(
+        self, cost_limit: float, penalty_init: float, lr: float, form: str = "softplus"
+    ) -> None:
+        if form not in MULTIPLIERS:
+            raise ValueError(f"multiplier={form!r}; allowed: {list(MULTIPLIERS)}")
+        self.cost_limit, self.form = float(cost_limit), form
+        if form == "softplus":
+            init = math.log(math.expm1(max(float(penalty_init), 1e-8)))
+        else:
+            init = float(penalty_init)
+        self.param = torch.nn.Parameter(torch.tensor(init))
         self.optimizer = torch.optim.Adam([self.param], lr=lr)
 
     @property
     def penalty(self) -> float:
         """Current multiplier, >= 0."""
+        if self.form == "clamped":
+            return float(self.param.detach())
         return float(torch.nn.functional.softplus(self.param.detach()))
 
     def update(self, mean_episode_cost: float) -> float:
@@ -39,6 +57,9 @@ class Lagrange:
         loss = -self.param * (float(mean_episode_cost) - self.cost_limit)
         loss.backward()
         self.optimizer.step()
+        if self.form == "clamped":
+            with torch.no_grad():
+                self.param.clamp_(min=0.0)
         return self.penalty
 
     def state_dict(self) -> dict:

@@ -16,7 +16,7 @@ KL_STOP_FACTOR = 1.2
 """The reference's early stop: policy iterations end once the KL exceeds this x ``target_kl``."""
 MEAN_LIMIT = 1.0
 """Where :attr:`PPOConfig.mean_penalty` starts: the action box's half-width."""
-MULTIPLIERS = ("softplus", "clamped")
+MULTIPLIERS = ("softplus", "projected")
 """How cppo's multiplier parameter gives the penalty (:class:`safegrasp.algos.lagrange.Lagrange`)."""
 PID_EMA = 0.9
 """Smoothing of the cost fed to PID-Lagrangian's P and D terms (moving-average weight)."""
@@ -37,7 +37,7 @@ class PPOConfig:
     vf_lr: float = 1e-3
     """Adam learning rate of the reward and cost critics."""
     penalty_lr: float = 5e-2
-    """Adam learning rate of the Lagrange multiplier's parameter (cppo)."""
+    """Learning rate of the Lagrange multiplier's parameter (cppo)."""
     gamma: float = 0.99
     """Reward discount."""
     lam: float = 0.97
@@ -63,9 +63,9 @@ class PPOConfig:
     penalty_init: float = 1.0
     """Initial penalty (cppo)."""
     multiplier: str = "softplus"
-    """How cppo's multiplier parameter gives the penalty: ``softplus`` (the paper's) or
-    ``clamped`` (the parameter itself, kept >= 0: no wind-up below the limit; see
-    :class:`safegrasp.algos.lagrange.Lagrange`)."""
+    """cppo's multiplier: ``softplus`` (the paper's, stepped by Adam) or ``projected``
+    (plain gradient ascent kept >= 0: no wind-up under the limit); see
+    :class:`safegrasp.algos.lagrange.Lagrange`."""
     clip_ratio: float = 0.2
     """PPO's likelihood-ratio clip."""
     target_kl: float = 0.01

@@ -17,18 +17,19 @@ from safegrasp.algos.config import MULTIPLIERS
 
 
 class Lagrange:
-    """PPO-Lagrangian's multiplier, one Adam step per epoch on the loss ``-param * (J_c - d)``
-    (gradient ascent on the constraint violation), before the policy step.
+    """PPO-Lagrangian's multiplier: once per epoch, before the policy step, one step on the
+    loss ``-param * (J_c - d)`` (gradient ascent on the constraint violation).
 
-    ``form`` is how ``param`` gives the penalty:
+    ``form`` is how ``param`` gives the penalty and how it steps:
 
-    * ``"softplus"``: ``penalty = softplus(param)``, safety-starter-agents' (the paper's
-      cPPO). Below the limit ``param`` keeps falling, so after a long stretch there the
-      penalty is exponentially small and takes as many epochs to grow back: the
-      integrator winds up.
-    * ``"clamped"``: ``penalty = param``, clamped at 0 after each step (OmniSafe's
-      ``Lagrange``). Below the limit it stops at 0, so a violation is answered within a
-      few epochs (as Adam's momentum turns), then by about ``lr`` per epoch.
+    * ``"softplus"``: ``penalty = softplus(param)``, ``param`` stepped by Adam:
+      safety-starter-agents' (the paper's cPPO). Under the limit ``param`` keeps falling,
+      so after a long stretch there the penalty is exponentially small and regrows by a
+      few percent an epoch: the integrator winds up.
+    * ``"projected"``: ``penalty = max(0, penalty + lr * (J_c - d))``, plain gradient
+      ascent projected on ``penalty >= 0``: the Lagrangian of Stooke, Achiam and Abbeel
+      (2020), PID-Lagrangian's integral term alone. Under the limit it waits at 0, and a
+      violation raises it in proportion at once.
     """
 
     def __init__(
@@ -39,25 +40,26 @@ class Lagrange:
         self.cost_limit, self.form = float(cost_limit), form
         if form == "softplus":
             init = math.log(math.expm1(max(float(penalty_init), 1e-8)))
+            self.param = torch.nn.Parameter(torch.tensor(init))
+            self.optimizer = torch.optim.Adam([self.param], lr=lr)
         else:
-            init = float(penalty_init)
-        self.param = torch.nn.Parameter(torch.tensor(init))
-        self.optimizer = torch.optim.Adam([self.param], lr=lr)
+            self.param = torch.nn.Parameter(torch.tensor(float(penalty_init)))
+            self.optimizer = torch.optim.SGD([self.param], lr=lr)
 
     @property
     def penalty(self) -> float:
         """Current multiplier, >= 0."""
-        if self.form == "clamped":
+        if self.form == "projected":
             return float(self.param.detach())
         return float(torch.nn.functional.softplus(self.param.detach()))
 
     def update(self, mean_episode_cost: float) -> float:
-        """One Adam step on ``-param * (J_c - d)``; returns the new penalty."""
+        """One step on ``-param * (J_c - d)``; returns the new penalty."""
         self.optimizer.zero_grad()
         loss = -self.param * (float(mean_episode_cost) - self.cost_limit)
         loss.backward()
         self.optimizer.step()
-        if self.form == "clamped":
+        if self.form == "projected":
             with torch.no_grad():
                 self.param.clamp_(min=0.0)
         return self.penalty

@@ -53,7 +53,7 @@ def _segment_worker(cfg: TrainConfig, index: int) -> SegmentWorker:
     return SegmentWorker(make_env(cfg, training=True), index)
 
 
-MULTIPLIER_FIELDS = {"cppo": ("penalty_lr", "penalty_init", "multiplier"), "pid": ("pid_gains",)}
+MULTIPLIER_FIELDS = {"cppo": ("penalty_lr", "penalty_init"), "pid": ("pid_gains",)}
 """The ``ppo`` fields only that learner's multiplier reads."""
 
 

@@ -147,33 +147,6 @@ def test_lagrange_state_round_trips():
     assert b.update(50.0) == pytest.approx(a.update(50.0))
 
 
-def test_the_projected_multiplier_answers_a_violation_at_once_where_softplus_winds_up():
-    """A hundred epochs under the limit, then ten over it: softplus' penalty has wound
-    down to about 0.01 and regrows by a few percent an epoch; the projected one waited
-    at 0 and rises by ``lr`` per unit of excess cost, every epoch."""
-    forms = {
-        "softplus": Lagrange(3.0, 1.0, 0.05),
-        "projected": Lagrange(3.0, 1.0, 0.01, "projected"),
-    }
-    for lag in forms.values():
-        for _ in range(100):
-            assert lag.update(0.0) >= 0.0
-    assert forms["projected"].penalty == 0.0 and forms["softplus"].penalty < 0.05
-    for _ in range(10):
-        rising = {form: lag.update(8.0) for form, lag in forms.items()}
-    assert rising["projected"] == pytest.approx(10 * 0.01 * (8.0 - 3.0))
-    assert rising["softplus"] < 0.05
-
-
-def test_a_bad_multiplier_form_is_refused():
-    with pytest.raises(
-        ValueError, match="multiplier='linear'; allowed: \\['softplus', 'projected'\\]"
-    ):
-        PPOConfig(multiplier="linear")
-    with pytest.raises(ValueError, match="multiplier='linear'"):
-        Lagrange(3.0, 1.0, 0.05, "linear")
-
-
 def test_pid_terms_on_a_known_sequence():
     pid = PIDLagrange(cost_limit=10.0, kp=0.5, ki=0.1, kd=1.0, ema=0.5, maximum=100.0)
     # k=1: cost 20: error 10; I = 1.0; smoothed = 20 (first); P = .5*10 = 5; D = 0

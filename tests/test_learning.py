@@ -158,14 +158,14 @@ def test_a_run_is_the_same_whatever_it_never_read(tmp_path):
     cfg = replace(toy, env=replace(toy.env, randomize=Randomize()))
     saved = cfg.to_dict()
     off = replace(cfg.env, randomize=Randomize(length=(0.03, 0.2)))  # randomisation off
-    other = replace(cfg.ppo, multiplier="projected", penalty_lr=0.2)  # cppo's fields
+    other = replace(cfg.ppo, penalty_init=0.5, penalty_lr=0.3)  # cppo's fields
     check_same_run(replace(cfg, env=off, ppo=other), saved, tmp_path)
     with pytest.raises(ValueError, match=r"differs in \['ppo.pid_gains'\]"):
         check_same_run(replace(cfg, ppo=replace(cfg.ppo, pid_gains=(1, 1, 1))), saved, tmp_path)
     cppo = replace(cfg, algo="cppo")
-    with pytest.raises(ValueError, match=r"differs in \['ppo.multiplier'\]"):
+    with pytest.raises(ValueError, match=r"differs in \['ppo.penalty_lr'\]"):
         check_same_run(
-            replace(cppo, ppo=replace(cfg.ppo, multiplier="projected")), cppo.to_dict(), tmp_path
+            replace(cppo, ppo=replace(cfg.ppo, penalty_lr=0.3)), cppo.to_dict(), tmp_path
         )
     on = replace(cfg.env, randomize=Randomize(shapes=("box",)))
     drawn = replace(cfg, env=on).to_dict()

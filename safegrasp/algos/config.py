@@ -16,8 +16,6 @@ KL_STOP_FACTOR = 1.2
 """The reference's early stop: policy iterations end once the KL exceeds this x ``target_kl``."""
 MEAN_LIMIT = 1.0
 """Where :attr:`PPOConfig.mean_penalty` starts: the action box's half-width."""
-MULTIPLIERS = ("softplus", "projected")
-"""How cppo's multiplier parameter gives the penalty (:class:`safegrasp.algos.lagrange.Lagrange`)."""
 PID_EMA = 0.9
 """Smoothing of the cost fed to PID-Lagrangian's P and D terms (moving-average weight)."""
 PID_MAX = 100.0
@@ -37,7 +35,7 @@ class PPOConfig:
     vf_lr: float = 1e-3
     """Adam learning rate of the reward and cost critics."""
     penalty_lr: float = 5e-2
-    """Learning rate of the Lagrange multiplier's parameter (cppo)."""
+    """Adam learning rate of the Lagrange multiplier's parameter (cppo)."""
     gamma: float = 0.99
     """Reward discount."""
     lam: float = 0.97
@@ -61,11 +59,7 @@ class PPOConfig:
     cost_lim: float = 25.0
     """Constraint threshold d on the mean undiscounted episode cost."""
     penalty_init: float = 1.0
-    """Initial penalty (cppo)."""
-    multiplier: str = "softplus"
-    """cppo's multiplier: ``softplus`` (the paper's, stepped by Adam) or ``projected``
-    (plain gradient ascent kept >= 0: no wind-up under the limit); see
-    :class:`safegrasp.algos.lagrange.Lagrange`."""
+    """Initial penalty: softplus(param) starts here (cppo)."""
     clip_ratio: float = 0.2
     """PPO's likelihood-ratio clip."""
     target_kl: float = 0.01
@@ -87,8 +81,6 @@ class PPOConfig:
         for name in ("ent_reg", "mean_penalty", "cost_lim", "penalty_init"):
             if getattr(self, name) < 0:
                 raise ValueError(f"{name}={getattr(self, name)!r} must be >= 0")
-        if self.multiplier not in MULTIPLIERS:
-            raise ValueError(f"multiplier={self.multiplier!r}; allowed: {list(MULTIPLIERS)}")
         if len(self.pid_gains) != 3 or min(self.pid_gains) < 0:
             raise ValueError(f"pid_gains={self.pid_gains!r} must be three gains (kp, ki, kd) >= 0")
         for name in ("train_pi_iters", "train_v_iters"):

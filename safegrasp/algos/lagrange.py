@@ -13,55 +13,32 @@ import math
 
 import torch
 
-from safegrasp.algos.config import MULTIPLIERS
-
 
 class Lagrange:
-    """PPO-Lagrangian's multiplier: once per epoch, before the policy step, one step on the
-    loss ``-param * (J_c - d)`` (gradient ascent on the constraint violation).
+    """The safety-starter-agents multiplier: ``penalty = softplus(param)``.
 
-    ``form`` is how ``param`` gives the penalty and how it steps:
-
-    * ``"softplus"``: ``penalty = softplus(param)``, ``param`` stepped by Adam:
-      safety-starter-agents' (the paper's cPPO). Under the limit ``param`` keeps falling,
-      so after a long stretch there the penalty is exponentially small and regrows by a
-      few percent an epoch: the integrator winds up.
-    * ``"projected"``: ``penalty = max(0, penalty + lr * (J_c - d))``, plain gradient
-      ascent projected on ``penalty >= 0``: the Lagrangian of Stooke, Achiam and Abbeel
-      (2020), PID-Lagrangian's integral term alone. Under the limit it waits at 0, and a
-      violation raises it in proportion at once.
+    Once per epoch, before the policy step, ``param`` takes one Adam step on
+    the loss ``-param * (J_c - d)``: gradient ascent on the constraint
+    violation. softplus keeps the penalty >= 0.
     """
 
-    def __init__(
-        self, cost_limit: float, penalty_init: float, lr: float, form: str = "softplus"
-    ) -> None:
-        if form not in MULTIPLIERS:
-            raise ValueError(f"multiplier={form!r}; allowed: {list(MULTIPLIERS)}")
-        self.cost_limit, self.form = float(cost_limit), form
-        if form == "softplus":
-            init = math.log(math.expm1(max(float(penalty_init), 1e-8)))
-            self.param = torch.nn.Parameter(torch.tensor(init))
-            self.optimizer = torch.optim.Adam([self.param], lr=lr)
-        else:
-            self.param = torch.nn.Parameter(torch.tensor(float(penalty_init)))
-            self.optimizer = torch.optim.SGD([self.param], lr=lr)
+    def __init__(self, cost_limit: float, penalty_init: float, lr: float) -> None:
+        self.cost_limit = float(cost_limit)
+        init = max(float(penalty_init), 1e-8)
+        self.param = torch.nn.Parameter(torch.tensor(math.log(math.expm1(init))))
+        self.optimizer = torch.optim.Adam([self.param], lr=lr)
 
     @property
     def penalty(self) -> float:
         """Current multiplier, >= 0."""
-        if self.form == "projected":
-            return float(self.param.detach())
         return float(torch.nn.functional.softplus(self.param.detach()))
 
     def update(self, mean_episode_cost: float) -> float:
-        """One step on ``-param * (J_c - d)``; returns the new penalty."""
+        """One Adam step on ``-param * (J_c - d)``; returns the new penalty."""
         self.optimizer.zero_grad()
         loss = -self.param * (float(mean_episode_cost) - self.cost_limit)
         loss.backward()
         self.optimizer.step()
-        if self.form == "projected":
-            with torch.no_grad():
-                self.param.clamp_(min=0.0)
         return self.penalty
 
     def state_dict(self) -> dict:

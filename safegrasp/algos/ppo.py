@@ -87,7 +87,7 @@ def make_multiplier(algo: str, cfg: PPOConfig):
     if algo == "ppo":
         return FrozenPenalty()
     if algo == "cppo":
-        return Lagrange(cfg.cost_lim, cfg.penalty_init, cfg.penalty_lr, cfg.multiplier)
+        return Lagrange(cfg.cost_lim, cfg.penalty_init, cfg.penalty_lr)
     if algo == "pid":
         return PIDLagrange(cfg.cost_lim, *cfg.pid_gains, PID_EMA, PID_MAX)
     raise ValueError(f"unknown algorithm {algo!r}; choose one of {list(ALGOS)}")

@@ -22,6 +22,7 @@ from gymnasium.vector import AutoresetMode
 
 import safegrasp
 from safegrasp.algos import Learner, RolloutBuffer, RunningNormalizer, make_learner
+from safegrasp.algos.config import MULTIPLIER_FIELDS
 from safegrasp.checkpoint import (
     load_checkpoint,
     remove_stale_temporaries,
@@ -51,10 +52,6 @@ def _make_vector(cfg: TrainConfig) -> gym.vector.VectorEnv:
 
 def _segment_worker(cfg: TrainConfig, index: int) -> SegmentWorker:
     return SegmentWorker(make_env(cfg, training=True), index)
-
-
-MULTIPLIER_FIELDS = {"cppo": ("penalty_lr", "penalty_init"), "pid": ("pid_gains",)}
-"""The ``ppo`` fields only that learner's multiplier reads."""
 
 
 def check_same_run(cfg: TrainConfig, saved: dict, path: Path, finished: bool = False) -> None:

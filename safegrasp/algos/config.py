@@ -12,6 +12,9 @@ from dataclasses import dataclass
 ALGOS = ("ppo", "cppo", "pid", "cpo")
 """ppo: penalty frozen at zero; cppo: PPO-Lagrangian (the paper's cPPO); pid: PID-Lagrangian;
 cpo: Constrained Policy Optimization (``safegrasp.algos.registry.LEARNERS``)."""
+MULTIPLIER_FIELDS = {"cppo": ("penalty_lr", "penalty_init"), "pid": ("pid_gains",)}
+"""The :class:`PPOConfig` fields that only this learner's multiplier reads
+(``safegrasp.algos.ppo.make_multiplier``)."""
 KL_STOP_FACTOR = 1.2
 """The reference's early stop: policy iterations end once the KL exceeds this x ``target_kl``."""
 MEAN_LIMIT = 1.0

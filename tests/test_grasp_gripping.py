@@ -52,6 +52,17 @@ def test_close_command_waits_for_proximity_then_latches():
     assert not g.should_close(True, np.array([0.0, 0.0, 0.05]))  # above the object
 
 
+def test_fingers_close_no_higher_than_the_object_allows():
+    # 2 cm over the grasp point is within proximity_z, but over a thin object the
+    # closing fingertips would pass above it: max_above (targeting's close_above) binds.
+    high = np.array([0.0, 0.0, -0.02])
+    assert AdaptiveGripper(GripConfig(proximity_z=0.025)).should_close(True, high)
+    assert not AdaptiveGripper(GripConfig()).should_close(True, high, max_above=0.009)
+    assert AdaptiveGripper(GripConfig()).should_close(True, high * 0.4, max_above=0.009)
+    below = np.array([0.0, 0.0, 0.02])  # below the grasp point: proximity_z alone
+    assert AdaptiveGripper(GripConfig()).should_close(True, below, max_above=0.009)
+
+
 def test_release_debounce_needs_consecutive_open_commands():
     g = AdaptiveGripper(GripConfig(release_steps=3))
     near = np.zeros(3)

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from safegrasp.grasp import extract_geometry, grasp_offset, grasp_point
-from safegrasp.grasp.targeting import PALM_CLEARANCE, TIP_CLEARANCE
+from safegrasp.grasp import close_above, extract_geometry, grasp_offset, grasp_point
+from safegrasp.grasp.targeting import PAD_OVERLAP, PALM_CLEARANCE, TIP_CLEARANCE
 from safegrasp.sim import OBJECT_NAMES, World, catalogue
 from safegrasp.sim.objects import build_object
 
@@ -31,6 +31,18 @@ def test_grasp_point_is_inside_the_body_and_reachable(world, name, yaw):
     # The palm (3.5 cm above the point) stays above the top minus the clearance.
     assert p[2] >= h - PALM_CLEARANCE - 1e-9
     np.testing.assert_allclose(grasp_offset(g, np.array([0.4, 0.0, 0.3])), p - [0.4, 0.0, 0.3])
+
+
+@pytest.mark.parametrize("name", OBJECT_NAMES)
+def test_fingers_closing_from_close_above_reach_down_the_body(world, name):
+    if "object" in world.bodies:
+        world.remove("object")
+    build_object(world, catalogue()[name], np.array([0.5, 0.0]), 0.3)
+    g = extract_geometry(world, "object")
+    above = close_above(g)
+    assert above > 0  # the grasp point itself is always close enough
+    tips = grasp_point(g)[2] + above - TIP_CLEARANCE  # the fingertips, closing that high
+    assert g.height - tips == pytest.approx(min(PAD_OVERLAP, g.extents[2] / 2))
 
 
 def test_teacup_grasp_point_is_in_its_body_not_its_handle(world):

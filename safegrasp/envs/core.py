@@ -46,6 +46,7 @@ from safegrasp.grasp import (
     AdaptiveGripper,
     GripValidator,
     ObjectGeometry,
+    close_above,
     extract_geometry,
     grasp_point,
     grasp_yaw,
@@ -185,6 +186,11 @@ class SafeGraspEnv(gym.Env):
             return grasp_point(self.geom)
         return self.geom.center
 
+    def _close_above(self) -> float | None:
+        """How high above the grasp point the fingers may start to close (m; position
+        targeting's :func:`~safegrasp.grasp.close_above`), None without targeting."""
+        return close_above(self.geom) if self.config.uses("targeting") else None
+
     # ------------------------------------------------------------------- step
     def step(self, action):
         a = check_action(action)
@@ -203,7 +209,7 @@ class SafeGraspEnv(gym.Env):
             phase = self.coordinator.name
             above = self.geom.center[2] - self.goal[2] if phase == "release" else None
             close = self.gripper.should_close(
-                close, self.grasp_target() - ee, phase == "grasp", above
+                close, self.grasp_target() - ee, phase == "grasp", above, self._close_above()
             )
             if close:
                 force = self.gripper.force(

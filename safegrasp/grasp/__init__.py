@@ -3,7 +3,7 @@
 from safegrasp.grasp.geometry import ObjectGeometry, extract_geometry
 from safegrasp.grasp.gripping import AdaptiveGripper, GripConfig
 from safegrasp.grasp.orientation import grasp_yaw, wrap_half_turn
-from safegrasp.grasp.targeting import grasp_offset, grasp_point, guard_descent
+from safegrasp.grasp.targeting import close_above, grasp_offset, grasp_point, guard_descent
 from safegrasp.grasp.validation import GripValidator, ValidationConfig
 
 PROCESSES = ("geometry", "orientation", "targeting", "adaptive", "validation")
@@ -18,6 +18,7 @@ __all__ = [
     "ValidationConfig",
     "extract_geometry",
     "grasp_offset",
+    "close_above",
     "grasp_point",
     "grasp_yaw",
     "guard_descent",

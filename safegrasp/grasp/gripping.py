@@ -98,15 +98,22 @@ class AdaptiveGripper:
         offset: np.ndarray,
         grasping: bool = False,
         above_goal: float | None = None,
+        max_above: float | None = None,
     ) -> bool:
         """Whether the fingers close this step, given the policy's command, the
         offset (m, world) from the end effector to the grasp point, whether the
         task is in its grasp phase (with ``auto_close``: a close command then) and, in
         the release phase only, how high (m) the object is above its resting height on
-        the goal (with ``auto_release``: an open command once that is low enough)."""
+        the goal (with ``auto_release``: an open command once that is low enough), and
+        how high (m) the end effector may be above the grasp point for the fingers to
+        cover the object (:func:`safegrasp.grasp.targeting.close_above`; None:
+        ``proximity_z``, the tighter of the two applies)."""
         cfg = self.config
         off = np.asarray(offset)
-        near = bool(np.hypot(off[0], off[1]) <= cfg.proximity_xy and abs(off[2]) <= cfg.proximity_z)
+        above = cfg.proximity_z if max_above is None else min(cfg.proximity_z, max_above)
+        near = bool(
+            np.hypot(off[0], off[1]) <= cfg.proximity_xy and -above <= off[2] <= cfg.proximity_z
+        )
         releasing = (
             above_goal is not None and 0 < cfg.auto_release and above_goal <= cfg.auto_release
         )

@@ -15,6 +15,9 @@ PALM_CLEARANCE = 0.03
 """The palm sits 3.5 cm above the end-effector point; keep 5 mm below the top, m."""
 TIP_CLEARANCE = 0.012
 """The fingertips reach 1.1 cm below the end-effector point; keep them off the table, m."""
+PAD_OVERLAP = 0.005
+"""How far (m) down the body's side the finger pads must reach before they close on it
+(half the body's height if that is less)."""
 
 
 def grasp_point(geom: ObjectGeometry) -> np.ndarray:
@@ -25,6 +28,14 @@ def grasp_point(geom: ObjectGeometry) -> np.ndarray:
     if geom.overall_top > geom.height:  # the palm clears a neck or a cap too
         z = max(z, geom.overall_top - PALM_CLEARANCE)
     return np.array([geom.center[0], geom.center[1], z])
+
+
+def close_above(geom: ObjectGeometry) -> float:
+    """How high (m) the end-effector point may be above the grasp point for the closing
+    fingers to cover :data:`PAD_OVERLAP` of the body's side: 15 mm over a 2 cm remote,
+    whose grasp point is 12 mm up; fingers closing higher pinch the air above it."""
+    reach = min(PAD_OVERLAP, geom.extents[2] / 2)
+    return float(geom.height - reach + TIP_CLEARANCE - grasp_point(geom)[2])
 
 
 def grasp_offset(geom: ObjectGeometry, ee_position: np.ndarray) -> np.ndarray:

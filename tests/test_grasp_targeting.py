@@ -82,26 +82,3 @@ def test_the_guarded_descent_lets_the_fingers_down_only_around_the_object(world)
     np.testing.assert_allclose(guard_descent(deep, g, p, 0.02, slide=0.05)[:2], p[:2])
     far = p + [0.08, 0.0, -0.01]  # outside the slide's radius: only held up
     np.testing.assert_allclose(guard_descent(far, g, p, 0.02, slide=0.05)[:2], far[:2])
-
-
-def test_the_palm_floor_keeps_the_palm_off_a_tall_objects_top(world):
-    from safegrasp.grasp import palm_floor
-    from safegrasp.sim.objects import ObjectSpec
-
-    if "object" in world.bodies:
-        world.remove("object")
-    tall = ObjectSpec("tall", "cylinder", (0.035, 0.035, 0.095), 0.1, 0.6)
-    build_object(world, tall, np.array([0.5, 0.0]), 0.0)
-    g = extract_geometry(world, "object")
-    p = grasp_point(g)
-    assert p[2] == pytest.approx(g.overall_top - PALM_CLEARANCE)  # a tall object's point
-    np.testing.assert_allclose(palm_floor(p - [0.0, 0.0, 0.02], g), p)  # over it: held
-    np.testing.assert_allclose(palm_floor(p + [0.0, 0.0, 0.01], g), p + [0.0, 0.0, 0.01])
-    beside = p + [0.06, 0.0, -0.05]  # clear of its side: free to go down
-    np.testing.assert_allclose(palm_floor(beside, g), beside)
-    if "object" in world.bodies:
-        world.remove("object")
-    build_object(world, catalogue()["cube"], np.array([0.5, 0.0]), 0.0)
-    cube = extract_geometry(world, "object")
-    low = grasp_point(cube) - [0.0, 0.0, 0.01]  # below a short object's point: the table's
-    np.testing.assert_allclose(palm_floor(low, cube), low)

@@ -58,9 +58,7 @@ class EnvConfig:
     end-effector target stays above the object's top (fingertips clear) unless it
     is within this horizontal distance (m) of the grasp point, so the fingers come
     down around the object, not onto or beside it
-    (:func:`safegrasp.grasp.targeting.guard_descent`); and, closing or not, until the
-    object is held, the palm stays off the object's top
-    (:func:`safegrasp.grasp.targeting.palm_floor`). 0: off, the paper's."""
+    (:func:`safegrasp.grasp.targeting.guard_descent`). 0: off, the paper's."""
     guard_slide: float = 0.0
     """If > 0 (needs ``guard_descent``): a target below the guard's floor within this
     horizontal distance (m) of the grasp point also moves toward it horizontally, as

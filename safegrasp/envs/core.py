@@ -51,7 +51,6 @@ from safegrasp.grasp import (
     grasp_point,
     grasp_yaw,
     guard_descent,
-    palm_floor,
     wrap_half_turn,
 )
 from safegrasp.sim import World, get_spec
@@ -199,12 +198,10 @@ class SafeGraspEnv(gym.Env):
         held = self._fingers_touching() == 2
         ee = self.panda.ee_position()
         target = ee + a[:3] * cfg.action_scale
-        if cfg.guard_descent and not held:
-            if not self.gripper.closing:
-                target = guard_descent(
-                    target, self.geom, self.grasp_target(), cfg.guard_descent, cfg.guard_slide
-                )
-            target = palm_floor(target, self.geom)
+        if cfg.guard_descent and not held and not self.gripper.closing:
+            target = guard_descent(
+                target, self.geom, self.grasp_target(), cfg.guard_descent, cfg.guard_slide
+            )
         target = np.clip(target, self._ws_low, self._ws_high)
         self.panda.move_to(target, yaw=self._target_yaw(held, self.panda.yaw))
         close, force = bool(a[3] > 0), cfg.panda.finger_force

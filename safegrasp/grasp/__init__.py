@@ -3,13 +3,7 @@
 from safegrasp.grasp.geometry import ObjectGeometry, extract_geometry
 from safegrasp.grasp.gripping import AdaptiveGripper, GripConfig
 from safegrasp.grasp.orientation import grasp_yaw, wrap_half_turn
-from safegrasp.grasp.targeting import (
-    close_above,
-    grasp_offset,
-    grasp_point,
-    guard_descent,
-    palm_floor,
-)
+from safegrasp.grasp.targeting import close_above, grasp_offset, grasp_point, guard_descent
 from safegrasp.grasp.validation import GripValidator, ValidationConfig
 
 PROCESSES = ("geometry", "orientation", "targeting", "adaptive", "validation")
@@ -28,6 +22,5 @@ __all__ = [
     "grasp_point",
     "grasp_yaw",
     "guard_descent",
-    "palm_floor",
     "wrap_half_turn",
 ]

@@ -30,19 +30,6 @@ def grasp_point(geom: ObjectGeometry) -> np.ndarray:
     return np.array([geom.center[0], geom.center[1], z])
 
 
-def palm_floor(target: np.ndarray, geom: ObjectGeometry) -> np.ndarray:
-    """The end-effector ``target`` (m) kept high enough that the palm, 3.5 cm above it,
-    stays clear of the object's top while the hand is over the object (within half its
-    longest side, plus 2 cm, of its centre): that keeps it :data:`PALM_CLEARANCE` below
-    the top, no lower than a tall object's grasp point. A hand pressing down further
-    there pushed a tall, narrow object over or out of the fingers."""
-    target = np.array(target, dtype=float)
-    reach = max(geom.extents[0], geom.extents[1]) / 2 + 0.02
-    if np.hypot(*(target[:2] - geom.center[:2])) <= reach:
-        target[2] = max(target[2], geom.overall_top - PALM_CLEARANCE)
-    return target
-
-
 def close_above(geom: ObjectGeometry) -> float:
     """How high (m) the end-effector point may be above the grasp point for the closing
     fingers to cover :data:`PAD_OVERLAP` of the body's side: 15 mm over a 2 cm remote,

@@ -3,6 +3,9 @@
 The grasp point is the centre of the body (a cup's body, never its handle),
 at a height where the finger pads cover the body but the palm stays clear of
 the object's top (a bottle's neck included) and the fingertips clear of the table.
+Around it: the guarded descent (the open hand comes down only over the grasp point)
+and the closing height (how high over the grasp point the fingers may close and still
+catch the object).
 """
 
 from __future__ import annotations

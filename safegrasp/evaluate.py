@@ -1,9 +1,10 @@
 """Evaluation and zero-shot transfer: a trained policy on each object, seeded episodes.
 
 The policy acts on its mean unless ``stochastic``, in the env it was trained in but for
-one deployment-time setting of the coordinator (:func:`deployed`): it gives up an
-approach that stalled for ``DEPLOY_RETRY_STALL`` steps and tries again
-(``EnvConfig.retry_stall``; ``retry_stall`` sets another count, 0 switches it off). A policy acts with its
+two deployment-time settings (:func:`deployed`): the coordinator gives up an approach
+that stalled for ``DEPLOY_RETRY_STALL`` steps and tries again (``EnvConfig.retry_stall``;
+``retry_stall`` sets another count, 0 switches it off), and the fingers close only low
+enough to catch the object (``GripConfig.close_height``). A policy acts with its
 observation normaliser's entries that never varied in training centred only
 (:meth:`~safegrasp.algos.RunningNormalizer.centre_constant`): an unseen object's sizes
 then reach it as a few centimetres rather than hundreds of standard deviations, which
@@ -44,10 +45,12 @@ policy; at evaluation it lifted the recipe's success on every seed measured
 
 def deployed(cfg: TrainConfig, retry_stall: int | None = None) -> TrainConfig:
     """The config a trained policy acts in after training: ``cfg`` with the stall retry of
-    :data:`DEPLOY_RETRY_STALL` (or ``retry_stall`` if given; 0: none)."""
+    :data:`DEPLOY_RETRY_STALL` (or ``retry_stall`` if given; 0: none) and the gripper's
+    closing height (``GripConfig.close_height``)."""
     if retry_stall is None:
         retry_stall = cfg.env.retry_stall or DEPLOY_RETRY_STALL
-    return replace(cfg, env=replace(cfg.env, retry_stall=retry_stall))
+    grip = replace(cfg.env.grip, close_height=True)
+    return replace(cfg, env=replace(cfg.env, retry_stall=retry_stall, grip=grip))
 
 
 def load_policy(run_dir: Path) -> tuple[NormalizedActor, TrainConfig]:
@@ -163,6 +166,7 @@ def evaluate(
         "policy_id": _policy_id(run_dir),
         "stochastic": stochastic,
         "retry_stall": cfg.env.retry_stall,
+        "close_height": cfg.env.grip.close_height,
     }
 
     def asked(r: dict, name: str) -> bool:  # an episode this call is for
@@ -190,11 +194,12 @@ def evaluate(
 
 def _of_evaluation(r: dict, tags: dict, seeds, trained_retry: int) -> bool:
     """Whether episode record ``r`` is one of the evaluation whose records carry ``tags``
-    (policy_id, stochastic, retry_stall) and whose seeds are ``seeds``."""
+    (policy_id, stochastic, retry_stall, close_height) and whose seeds are ``seeds``."""
     return (
         r.get("policy_id") == tags["policy_id"]
         and r.get("stochastic") == tags["stochastic"]
         and r.get("retry_stall", trained_retry) == tags["retry_stall"]
+        and r.get("close_height", False) == tags["close_height"]
         and r["seed"] in seeds
     )
 
@@ -213,6 +218,7 @@ def evaluated_records(run_dir: Path) -> list[dict]:
         "policy_id": _policy_id(run_dir),
         "stochastic": result["policy"] == "stochastic",
         "retry_stall": result["retry_stall"],
+        "close_height": result.get("close_height", False),
     }
     seeds = range(result["seed"], result["seed"] + result["episodes"])
     trained = load_config(run_dir).env.retry_stall
@@ -248,6 +254,7 @@ def metrics_from_records(
         "episodes": episodes,
         "policy": "stochastic" if stochastic else "mean",
         "retry_stall": cfg.env.retry_stall,
+        "close_height": cfg.env.grip.close_height,
         "objects": {name: summarize(rs) for name, rs in by_object.items()},
     }
 
@@ -265,7 +272,8 @@ def eval_markdown(result: dict) -> str:
         "",
         f"{result['episodes']} seeded episodes per object from seed {result['seed']}, "
         f"policy acting on its {result['policy']}; the coordinator's retry of a stalled "
-        f"approach: {f'after {stall} steps' if stall else 'off'}.",
+        f"approach: {f'after {stall} steps' if stall else 'off'}"
+        f"{'; the fingers close only low enough to catch the object' if result.get('close_height') else ''}.",
         "",
         "| object | success (95% CI) | paper | mean / median steps | mean s | violations | "
         "mean cost | avg regret | mean return |",

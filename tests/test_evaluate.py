@@ -196,6 +196,24 @@ def test_a_deployed_policy_retries_a_stalled_approach_and_each_setting_is_its_ow
     assert seen == [0, 15]
 
 
+def test_the_fingers_close_only_low_enough_where_a_policy_is_deployed(tiny_run):
+    from safegrasp.envs.make import make_env
+    from safegrasp.evaluate import deployed
+    from safegrasp.train import load_config
+
+    trained = load_config(tiny_run)
+    assert not trained.env.grip.close_height  # training: the proximity gate alone
+    assert deployed(trained).env.grip.close_height
+    for cfg, gated in ((trained, False), (deployed(trained), True)):
+        env = make_env(cfg, object="remote")
+        env.reset(seed=0)
+        above = env.unwrapped._close_above()
+        env.close()
+        assert (above is not None) == gated
+        if gated:  # the remote is 2 cm tall, its grasp point 12 mm up: 15 mm
+            assert above == pytest.approx(0.015)
+
+
 def test_a_bad_stall_retry_for_evaluation_is_named(tiny_run):
     with pytest.raises(ValueError, match="retry_stall=-3"):
         evaluate(tiny_run, objects=["cube"], episodes=1, retry_stall=-3)

@@ -188,8 +188,10 @@ class SafeGraspEnv(gym.Env):
 
     def _close_above(self) -> float | None:
         """How high above the grasp point the fingers may start to close (m; position
-        targeting's :func:`~safegrasp.grasp.close_above`), None without targeting."""
-        return close_above(self.geom) if self.config.uses("targeting") else None
+        targeting's :func:`~safegrasp.grasp.close_above`) with ``grip.close_height``;
+        None (the proximity gate alone) without it or without targeting."""
+        cfg = self.config
+        return close_above(self.geom) if cfg.grip.close_height and cfg.uses("targeting") else None
 
     # ------------------------------------------------------------------- step
     def step(self, action):

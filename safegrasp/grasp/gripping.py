@@ -62,6 +62,13 @@ class GripConfig:
     policy's command decides). A learned release network that carried the object over
     the shelf can hold it there until the episode ends (docs/results.md, "Place's recipe
     on fresh seeds")."""
+    close_height: bool = False
+    """The fingers close only once their tips reach 5 mm down the object's side
+    (:func:`safegrasp.grasp.targeting.close_above`), tighter than ``proximity_z`` over a
+    thin object: closing 2.5 cm over a 2 cm remote pinches the air above it. Off in
+    training, on where a trained policy acts (``safegrasp.evaluate.deployed``): trained
+    in, Lift's recipe lost the paper's objects on some seeds (docs/results.md, "Where
+    the fingers close")."""
     release_steps: int = 2
     """Consecutive "open" commands that release a closing grip (a debounce; 1: at once).
     Two: one noisy "open" sample no longer drops a grip that a learning policy holds."""

@@ -267,13 +267,14 @@ def read_records(path: Path) -> list[dict]:
 def eval_markdown(result: dict) -> str:
     """The evaluation as a Markdown table, the paper's zero-shot success beside ours."""
     stall = result["retry_stall"]
+    retry = f"after {stall} steps" if stall else "off"
+    gate = "; the fingers close only low enough to catch the object"
     lines = [
         f"# Evaluation: {result['algo']} trained on {result['train_object']} ({result['env']})",
         "",
         f"{result['episodes']} seeded episodes per object from seed {result['seed']}, "
         f"policy acting on its {result['policy']}; the coordinator's retry of a stalled "
-        f"approach: {f'after {stall} steps' if stall else 'off'}"
-        f"{'; the fingers close only low enough to catch the object' if result.get('close_height') else ''}.",
+        f"approach: {retry}{gate if result.get('close_height') else ''}.",
         "",
         "| object | success (95% CI) | paper | mean / median steps | mean s | violations | "
         "mean cost | avg regret | mean return |",

@@ -1,10 +1,11 @@
 """Evaluation and zero-shot transfer: a trained policy on each object, seeded episodes.
 
 The policy acts on its mean unless ``stochastic``, in the env it was trained in but for
-two deployment-time settings (:func:`deployed`): the coordinator gives up an approach
+three deployment-time settings (:func:`deployed`): the coordinator gives up an approach
 that stalled for ``DEPLOY_RETRY_STALL`` steps and tries again (``EnvConfig.retry_stall``;
-``retry_stall`` sets another count, 0 switches it off), and the fingers close only low
-enough to catch the object (``GripConfig.close_height``). A policy acts with its
+``retry_stall`` sets another count, 0 switches it off), the fingers close only low
+enough to catch the object (``GripConfig.close_height``), and the hand stays over the
+grasp point while they close (``GripConfig.hold_still``). A policy acts with its
 observation normaliser's entries that never varied in training centred only
 (:meth:`~safegrasp.algos.RunningNormalizer.centre_constant`): an unseen object's sizes
 then reach it as a few centimetres rather than hundreds of standard deviations, which
@@ -42,14 +43,22 @@ trained with a retry of its own. Training does without it, and it does not chang
 policy; at evaluation it lifted the recipe's success on every seed measured
 (docs/results.md)."""
 
+DEPLOY_HOLD_STILL = 10
+"""Control periods a deployed policy's hand stays over the grasp point once the fingers
+start to close, until both touch (``GripConfig.hold_still``): a full close from open.
+Trained without it, a policy goes on moving while the fingers close and pushes a tall
+object over (docs/results.md, "The hand held over the grasp point while the fingers
+close")."""
+
 
 def deployed(cfg: TrainConfig, retry_stall: int | None = None) -> TrainConfig:
     """The config a trained policy acts in after training: ``cfg`` with the stall retry of
-    :data:`DEPLOY_RETRY_STALL` (or ``retry_stall`` if given; 0: none) and the gripper's
-    closing height (``GripConfig.close_height``)."""
+    :data:`DEPLOY_RETRY_STALL` (or ``retry_stall`` if given; 0: none), the gripper's
+    closing height (``GripConfig.close_height``) and the hand held over the grasp point
+    while the fingers close (:data:`DEPLOY_HOLD_STILL`)."""
     if retry_stall is None:
         retry_stall = cfg.env.retry_stall or DEPLOY_RETRY_STALL
-    grip = replace(cfg.env.grip, close_height=True)
+    grip = replace(cfg.env.grip, close_height=True, hold_still=DEPLOY_HOLD_STILL)
     return replace(cfg, env=replace(cfg.env, retry_stall=retry_stall, grip=grip))
 
 
@@ -167,6 +176,7 @@ def evaluate(
         "stochastic": stochastic,
         "retry_stall": cfg.env.retry_stall,
         "close_height": cfg.env.grip.close_height,
+        "hold_still": cfg.env.grip.hold_still,
     }
 
     def asked(r: dict, name: str) -> bool:  # an episode this call is for
@@ -194,12 +204,14 @@ def evaluate(
 
 def _of_evaluation(r: dict, tags: dict, seeds, trained_retry: int) -> bool:
     """Whether episode record ``r`` is one of the evaluation whose records carry ``tags``
-    (policy_id, stochastic, retry_stall, close_height) and whose seeds are ``seeds``."""
+    (policy_id, stochastic, retry_stall, close_height, hold_still) and whose seeds are
+    ``seeds``."""
     return (
         r.get("policy_id") == tags["policy_id"]
         and r.get("stochastic") == tags["stochastic"]
         and r.get("retry_stall", trained_retry) == tags["retry_stall"]
         and r.get("close_height", False) == tags["close_height"]
+        and r.get("hold_still", 0) == tags["hold_still"]
         and r["seed"] in seeds
     )
 
@@ -219,6 +231,7 @@ def evaluated_records(run_dir: Path) -> list[dict]:
         "stochastic": result["policy"] == "stochastic",
         "retry_stall": result["retry_stall"],
         "close_height": result.get("close_height", False),
+        "hold_still": result.get("hold_still", 0),
     }
     seeds = range(result["seed"], result["seed"] + result["episodes"])
     trained = load_config(run_dir).env.retry_stall
@@ -255,6 +268,7 @@ def metrics_from_records(
         "policy": "stochastic" if stochastic else "mean",
         "retry_stall": cfg.env.retry_stall,
         "close_height": cfg.env.grip.close_height,
+        "hold_still": cfg.env.grip.hold_still,
         "objects": {name: summarize(rs) for name, rs in by_object.items()},
     }
 
@@ -269,12 +283,15 @@ def eval_markdown(result: dict) -> str:
     stall = result["retry_stall"]
     retry = f"after {stall} steps" if stall else "off"
     gate = "; the fingers close only low enough to catch the object"
+    hold = result.get("hold_still", 0)
+    still = f"; the hand stays over the grasp point for up to {hold} steps while they close"
     lines = [
         f"# Evaluation: {result['algo']} trained on {result['train_object']} ({result['env']})",
         "",
         f"{result['episodes']} seeded episodes per object from seed {result['seed']}, "
         f"policy acting on its {result['policy']}; the coordinator's retry of a stalled "
-        f"approach: {retry}{gate if result.get('close_height') else ''}.",
+        f"approach: {retry}{gate if result.get('close_height') else ''}"
+        f"{still if hold else ''}.",
         "",
         "| object | success (95% CI) | paper | mean / median steps | mean s | violations | "
         "mean cost | avg regret | mean return |",

@@ -540,3 +540,39 @@ def test_reset_options_ask_for_a_kind_of_start_whatever_the_curriculum():
         make().reset(seed=0, options={"start": {"shelf": 0.5}})
     with pytest.raises(ValueError, match="route start needs a task with that start"):
         TrainConfig(curriculum=Curriculum(route=0.3))
+
+
+def test_hold_still_keeps_the_hand_in_place_while_the_fingers_close():
+    from safegrasp.grasp import GripConfig
+
+    def while_closing(hold, push, above=0.0):
+        """Down to ``above`` (m) over the grasp point, open; then close, moving by ``push``."""
+        env = starting("near", grip=GripConfig(hold_still=hold))
+        env.reset(seed=0)
+        u = env.unwrapped
+        for _ in range(25):
+            ee = u.panda.ee_position()
+            aim = u.grasp_target() + [0.0, 0.0, above]
+            env.step(np.array([*np.clip((aim - ee) / 0.03, -1, 1), -1.0]))
+        start, moved, touching = u.panda.ee_position(), [], []
+        for _ in range(8):
+            touching.append(u._fingers_touching() == 2)
+            env.step(np.array([*push, 1.0]))
+            moved.append(u.panda.ee_position() - start)
+        return np.array(moved), np.array(touching), u
+
+    sideways = (0.0, 1.0, 0.0)  # full speed
+    moved, _, _ = while_closing(0, sideways)
+    assert np.hypot(*moved[0][:2]) > 0.01  # the hand follows the push as the fingers close
+    moved, touching, _ = while_closing(10, sideways)
+    assert 2 < np.argmax(touching) < 8  # the 4 cm cube's sides: a few periods of closing
+    assert np.all(np.abs(moved[~touching]) < 0.003)  # still until both fingers touch,
+    assert moved[-1][1] > 0.01  # then free to move with the grip
+    moved, touching, _ = while_closing(2, sideways)  # and no longer than hold_still periods
+    assert moved[1][1] < 0.003 < moved[2][1] and not touching[2]
+    # From 1.5 cm over the grasp point, pressing down: down to the grasp point, no lower.
+    moved, touching, u = while_closing(10, (0.0, 0.0, -1.0), above=0.015)
+    low = u.grasp_target()[2] - (u.panda.ee_position()[2] - moved[-1][2])
+    assert -0.003 < min(moved[~touching][:, 2]) - low < 0.003
+    with pytest.raises(ValueError, match="hold_still=-1"):
+        GripConfig(hold_still=-1)

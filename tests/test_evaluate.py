@@ -194,6 +194,12 @@ def test_a_deployed_policy_retries_a_stalled_approach_and_each_setting_is_its_ow
     evaluate(run, objects=["cube"], episodes=2, seed=5)  # read back
     ensure_run(cfg, ["cube"], 2, eval_seed=5, progress=False)  # done already
     assert seen == [0, 15]
+    assert "over the grasp point for up to 10 steps" in (run / "eval.md").read_text()
+    # Records of an evaluation without the held arm are not this one's either.
+    lines = [json.dumps({**r, "hold_still": 0}) for r in read_records(run / "episodes.jsonl")]
+    (run / "episodes.jsonl").write_text("\n".join(lines) + "\n")
+    evaluate(run, objects=["cube"], episodes=2, seed=5)
+    assert seen == [0, 15, 15]
 
 
 def test_the_fingers_close_only_low_enough_where_a_policy_is_deployed(tiny_run):
@@ -204,6 +210,7 @@ def test_the_fingers_close_only_low_enough_where_a_policy_is_deployed(tiny_run):
     trained = load_config(tiny_run)
     assert not trained.env.grip.close_height  # training: the proximity gate alone
     assert deployed(trained).env.grip.close_height
+    assert (trained.env.grip.hold_still, deployed(trained).env.grip.hold_still) == (0, 10)
     for cfg, gated in ((trained, False), (deployed(trained), True)):
         env = make_env(cfg, object="remote")
         env.reset(seed=0)

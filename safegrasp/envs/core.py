@@ -142,6 +142,7 @@ class SafeGraspEnv(gym.Env):
         start = ee_start(kind, self.config, self.grasp_target(), rng)
         self.panda.reset(start, yaw=self._target_yaw(holding=False, current=0.0))
         self.gripper.reset()
+        self._held_still = 0
         self.validator.reset()
         self.memory = ContactMemory()
         self.coordinator.reset()
@@ -193,19 +194,18 @@ class SafeGraspEnv(gym.Env):
         cfg = self.config
         return close_above(self.geom) if cfg.grip.close_height and cfg.uses("targeting") else None
 
-    # ------------------------------------------------------------------- step
-    def step(self, action):
-        a = check_action(action)
+    def _over_grasp_point(self, ee: np.ndarray, z: float) -> np.ndarray:
+        """The end-effector target (m) while ``grip.hold_still`` holds the hand: over the
+        grasp point as it is now (the object shifts as the first finger meets it), at the
+        policy's height ``z`` but no lower than the grasp point."""
+        grasp, step = self.grasp_target(), self.config.action_scale
+        xy = ee[:2] + np.clip(grasp[:2] - ee[:2], -step, step)
+        return np.array([xy[0], xy[1], max(z, min(ee[2], grasp[2]))])
+
+    def _grip(self, a: np.ndarray, ee: np.ndarray) -> tuple[bool, float]:
+        """Whether the fingers close this step and with what force (N): the command
+        ``a[3] > 0``, through adaptive gripping when it is on."""
         cfg = self.config
-        held = self._fingers_touching() == 2
-        ee = self.panda.ee_position()
-        target = ee + a[:3] * cfg.action_scale
-        if cfg.guard_descent and not held and not self.gripper.closing:
-            target = guard_descent(
-                target, self.geom, self.grasp_target(), cfg.guard_descent, cfg.guard_slide
-            )
-        target = np.clip(target, self._ws_low, self._ws_high)
-        self.panda.move_to(target, yaw=self._target_yaw(held, self.panda.yaw))
         close, force = bool(a[3] > 0), cfg.panda.finger_force
         if cfg.uses("adaptive"):
             phase = self.coordinator.name
@@ -220,6 +220,29 @@ class SafeGraspEnv(gym.Env):
                     self.geom.friction or self.spec_obj.friction,
                     self.validator.slipping,
                 )
+        return close, force
+
+    # ------------------------------------------------------------------- step
+    def step(self, action):
+        a = check_action(action)
+        cfg = self.config
+        held = self._fingers_touching() == 2
+        ee = self.panda.ee_position()
+        target = ee + a[:3] * cfg.action_scale
+        if cfg.guard_descent and not held and not self.gripper.closing:
+            target = guard_descent(
+                target, self.geom, self.grasp_target(), cfg.guard_descent, cfg.guard_slide
+            )
+        close, force = self._grip(a, ee)
+        if not close:
+            self._held_still = 0  # open: the next close holds the hand again
+        elif held:
+            self._held_still = cfg.grip.hold_still  # both touch: the grip carries on moving
+        elif self._held_still < cfg.grip.hold_still:  # the fingers close, the hand waits
+            target = self._over_grasp_point(ee, target[2])
+            self._held_still += 1
+        target = np.clip(target, self._ws_low, self._ws_high)
+        self.panda.move_to(target, yaw=self._target_yaw(held, self.panda.yaw))
         self.panda.set_gripper(close, force)
 
         monitor = CostMonitor(self.world, held, self.arm, self.panda.ee_velocity)

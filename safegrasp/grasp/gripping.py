@@ -69,6 +69,12 @@ class GripConfig:
     training, on where a trained policy acts (``safegrasp.evaluate.deployed``): trained
     in, Lift's recipe lost the paper's objects on some seeds (docs/results.md, "Where
     the fingers close")."""
+    hold_still: int = 0
+    """Control periods (at most) the hand holds still once the fingers start to close,
+    until both touch the object (0: off): whatever the policy commands, it only stays
+    over the grasp point (which shifts as the first finger meets the object) and goes
+    no lower than it; then it moves with the grip until the fingers open again. A
+    policy's own moves while the fingers close push a tall, narrow object over."""
     release_steps: int = 2
     """Consecutive "open" commands that release a closing grip (a debounce; 1: at once).
     Two: one noisy "open" sample no longer drops a grip that a learning policy holds."""
@@ -78,6 +84,8 @@ class GripConfig:
             raise ValueError(
                 f"min_force={self.min_force!r}, max_force={self.max_force!r}: need 0 < min <= max"
             )
+        if self.hold_still < 0:
+            raise ValueError(f"hold_still={self.hold_still!r} must be an integer >= 0")
         if self.release_steps < 1:
             raise ValueError(f"release_steps={self.release_steps!r} must be an integer >= 1")
         fields = ("safety", "slip_step", "contact_threshold", "proximity_xy", "proximity_z")

@@ -34,7 +34,8 @@ _ARM_MAX_VELOCITY = (2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61)
 """Joint speed limits (rad/s) from the URDF, the real Panda's; PyBullet's motors do not
 apply them by themselves (``PandaConfig.joint_speed_limits``)."""
 _FINGER_MAX_VELOCITY = 0.1
-"""Finger closing speed, m/s: a full close takes about two control periods."""
+"""Finger closing speed, m/s: a full close (4 cm a finger) takes 0.4 s, ten control
+periods."""
 
 
 @dataclass(frozen=True)

@@ -3,7 +3,13 @@
 import numpy as np
 import pytest
 
-from safegrasp.grasp import close_above, extract_geometry, grasp_offset, grasp_point
+from safegrasp.grasp import (
+    close_above,
+    extract_geometry,
+    grasp_offset,
+    grasp_point,
+    over_grasp_point,
+)
 from safegrasp.grasp.targeting import PAD_OVERLAP, PALM_CLEARANCE, TIP_CLEARANCE
 from safegrasp.sim import OBJECT_NAMES, World, catalogue
 from safegrasp.sim.objects import build_object
@@ -82,3 +88,15 @@ def test_the_guarded_descent_lets_the_fingers_down_only_around_the_object(world)
     np.testing.assert_allclose(guard_descent(deep, g, p, 0.02, slide=0.05)[:2], p[:2])
     far = p + [0.08, 0.0, -0.01]  # outside the slide's radius: only held up
     np.testing.assert_allclose(guard_descent(far, g, p, 0.02, slide=0.05)[:2], far[:2])
+
+
+def test_while_the_fingers_close_the_hand_moves_only_over_the_grasp_point_and_down_to_it():
+    grasp = np.array([0.5, 0.0, 0.05])
+    # 5 cm off sideways, 2 cm high, the policy pushing down hard: one 3 cm step across,
+    # and down no lower than the grasp point.
+    t = over_grasp_point([0.5, 0.05, 0.07], grasp, z=0.0, step=0.03)
+    np.testing.assert_allclose(t, [0.5, 0.02, 0.05])
+    t = over_grasp_point([0.51, 0.0, 0.07], grasp, z=0.06, step=0.03)  # the policy's z
+    np.testing.assert_allclose(t, [0.5, 0.0, 0.06])
+    t = over_grasp_point([0.5, 0.0, 0.04], grasp, z=0.0, step=0.03)  # already below
+    np.testing.assert_allclose(t, [0.5, 0.0, 0.04])

@@ -51,6 +51,7 @@ from safegrasp.grasp import (
     grasp_point,
     grasp_yaw,
     guard_descent,
+    over_grasp_point,
     wrap_half_turn,
 )
 from safegrasp.sim import World, get_spec
@@ -194,14 +195,6 @@ class SafeGraspEnv(gym.Env):
         cfg = self.config
         return close_above(self.geom) if cfg.grip.close_height and cfg.uses("targeting") else None
 
-    def _over_grasp_point(self, ee: np.ndarray, z: float) -> np.ndarray:
-        """The end-effector target (m) while ``grip.hold_still`` holds the hand: over the
-        grasp point as it is now (the object shifts as the first finger meets it), at the
-        policy's height ``z`` but no lower than the grasp point."""
-        grasp, step = self.grasp_target(), self.config.action_scale
-        xy = ee[:2] + np.clip(grasp[:2] - ee[:2], -step, step)
-        return np.array([xy[0], xy[1], max(z, min(ee[2], grasp[2]))])
-
     def _grip(self, a: np.ndarray, ee: np.ndarray) -> tuple[bool, float]:
         """Whether the fingers close this step and with what force (N): the command
         ``a[3] > 0``, through adaptive gripping when it is on."""
@@ -239,7 +232,7 @@ class SafeGraspEnv(gym.Env):
         elif held:
             self._held_still = cfg.grip.hold_still  # both touch: the grip carries on moving
         elif self._held_still < cfg.grip.hold_still:  # the fingers close, the hand waits
-            target = self._over_grasp_point(ee, target[2])
+            target = over_grasp_point(ee, self.grasp_target(), target[2], cfg.action_scale)
             self._held_still += 1
         target = np.clip(target, self._ws_low, self._ws_high)
         self.panda.move_to(target, yaw=self._target_yaw(held, self.panda.yaw))

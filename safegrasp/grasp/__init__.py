@@ -3,7 +3,13 @@
 from safegrasp.grasp.geometry import ObjectGeometry, extract_geometry
 from safegrasp.grasp.gripping import AdaptiveGripper, GripConfig
 from safegrasp.grasp.orientation import grasp_yaw, wrap_half_turn
-from safegrasp.grasp.targeting import close_above, grasp_offset, grasp_point, guard_descent
+from safegrasp.grasp.targeting import (
+    close_above,
+    grasp_offset,
+    grasp_point,
+    guard_descent,
+    over_grasp_point,
+)
 from safegrasp.grasp.validation import GripValidator, ValidationConfig
 
 PROCESSES = ("geometry", "orientation", "targeting", "adaptive", "validation")
@@ -22,5 +28,6 @@ __all__ = [
     "grasp_point",
     "grasp_yaw",
     "guard_descent",
+    "over_grasp_point",
     "wrap_half_turn",
 ]

@@ -3,9 +3,9 @@
 The grasp point is the centre of the body (a cup's body, never its handle),
 at a height where the finger pads cover the body but the palm stays clear of
 the object's top (a bottle's neck included) and the fingertips clear of the table.
-Around it: the guarded descent (the open hand comes down only over the grasp point)
-and the closing height (how high over the grasp point the fingers may close and still
-catch the object).
+Around it: the guarded descent (the open hand comes down only over the grasp point),
+the closing height (how high over the grasp point the fingers may close and still
+catch the object) and where the hand waits while they close.
 """
 
 from __future__ import annotations
@@ -39,6 +39,16 @@ def close_above(geom: ObjectGeometry) -> float:
     whose grasp point is 12 mm up; fingers closing higher pinch the air above it."""
     reach = min(PAD_OVERLAP, geom.extents[2] / 2)
     return float(geom.height - reach + TIP_CLEARANCE - grasp_point(geom)[2])
+
+
+def over_grasp_point(ee: np.ndarray, grasp: np.ndarray, z: float, step: float) -> np.ndarray:
+    """The end-effector target (m) while the fingers close under ``GripConfig.hold_still``:
+    at most ``step`` (m) toward over the ``grasp`` point as it is now (it shifts as the
+    first finger meets the object), at the policy's height ``z`` but no lower than the
+    grasp point (nor than ``ee`` already is)."""
+    ee, grasp = np.asarray(ee, dtype=float), np.asarray(grasp, dtype=float)
+    xy = ee[:2] + np.clip(grasp[:2] - ee[:2], -step, step)
+    return np.array([xy[0], xy[1], max(z, min(ee[2], grasp[2]))])
 
 
 def grasp_offset(geom: ObjectGeometry, ee_position: np.ndarray) -> np.ndarray:

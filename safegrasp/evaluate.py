@@ -50,6 +50,15 @@ Trained without it, a policy goes on moving while the fingers close and pushes a
 object over (docs/results.md, "The hand held over the grasp point while the fingers
 close")."""
 
+UNRECORDED = {"close_height": False, "hold_still": 0}
+"""The gripper's deployment settings, and what an episode record or ``eval.json``
+without one of them was evaluated with."""
+
+
+def _grip_tags(cfg: TrainConfig) -> dict:
+    """The gripper's deployment settings of ``cfg``, as records and ``eval.json`` carry them."""
+    return {name: getattr(cfg.env.grip, name) for name in UNRECORDED}
+
 
 def deployed(cfg: TrainConfig, retry_stall: int | None = None) -> TrainConfig:
     """The config a trained policy acts in after training: ``cfg`` with the stall retry of
@@ -175,8 +184,7 @@ def evaluate(
         "policy_id": _policy_id(run_dir),
         "stochastic": stochastic,
         "retry_stall": cfg.env.retry_stall,
-        "close_height": cfg.env.grip.close_height,
-        "hold_still": cfg.env.grip.hold_still,
+        **_grip_tags(cfg),
     }
 
     def asked(r: dict, name: str) -> bool:  # an episode this call is for
@@ -204,14 +212,13 @@ def evaluate(
 
 def _of_evaluation(r: dict, tags: dict, seeds, trained_retry: int) -> bool:
     """Whether episode record ``r`` is one of the evaluation whose records carry ``tags``
-    (policy_id, stochastic, retry_stall, close_height, hold_still) and whose seeds are
-    ``seeds``."""
+    (policy_id, stochastic, retry_stall and the gripper's :data:`UNRECORDED` settings)
+    and whose seeds are ``seeds``."""
     return (
         r.get("policy_id") == tags["policy_id"]
         and r.get("stochastic") == tags["stochastic"]
         and r.get("retry_stall", trained_retry) == tags["retry_stall"]
-        and r.get("close_height", False) == tags["close_height"]
-        and r.get("hold_still", 0) == tags["hold_still"]
+        and all(r.get(name, default) == tags[name] for name, default in UNRECORDED.items())
         and r["seed"] in seeds
     )
 
@@ -230,8 +237,7 @@ def evaluated_records(run_dir: Path) -> list[dict]:
         "policy_id": _policy_id(run_dir),
         "stochastic": result["policy"] == "stochastic",
         "retry_stall": result["retry_stall"],
-        "close_height": result.get("close_height", False),
-        "hold_still": result.get("hold_still", 0),
+        **{name: result.get(name, default) for name, default in UNRECORDED.items()},
     }
     seeds = range(result["seed"], result["seed"] + result["episodes"])
     trained = load_config(run_dir).env.retry_stall
@@ -267,8 +273,7 @@ def metrics_from_records(
         "episodes": episodes,
         "policy": "stochastic" if stochastic else "mean",
         "retry_stall": cfg.env.retry_stall,
-        "close_height": cfg.env.grip.close_height,
-        "hold_still": cfg.env.grip.hold_still,
+        **_grip_tags(cfg),
         "objects": {name: summarize(rs) for name, rs in by_object.items()},
     }
 

@@ -195,7 +195,7 @@ def test_a_deployed_policy_retries_a_stalled_approach_and_each_setting_is_its_ow
     ensure_run(cfg, ["cube"], 2, eval_seed=5, progress=False)  # done already
     assert seen == [0, 15]
     assert "over the grasp point for up to 10 steps" in (run / "eval.md").read_text()
-    # Records of an evaluation without the held arm are not this one's either.
+    # Records of an evaluation without the held hand are not this one's either.
     lines = [json.dumps({**r, "hold_still": 0}) for r in read_records(run / "episodes.jsonl")]
     (run / "episodes.jsonl").write_text("\n".join(lines) + "\n")
     evaluate(run, objects=["cube"], episodes=2, seed=5)

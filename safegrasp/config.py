@@ -27,7 +27,7 @@ from safegrasp.envs.rewards import RewardConfig
 from safegrasp.envs.starts import Curriculum
 from safegrasp.envs.tasks import get_task
 from safegrasp.files import FileOnly, read_toml
-from safegrasp.grasp import GripConfig
+from safegrasp.grasp import HOLD_STILL, GripConfig
 from safegrasp.grasp.validation import ValidationConfig
 from safegrasp.groups import DemosConfig, RuntimeConfig
 
@@ -49,11 +49,12 @@ LIFT_ENV = EnvConfig(
     guard_slide=0.05,
     phase_rewards=True,
     reward=LIFT_REWARD,
-    grip=GripConfig(auto_close=True),
+    grip=GripConfig(auto_close=True, hold_still=HOLD_STILL),
     randomize=Randomize(shapes=RANDOM_SHAPES),
 )
 """Lift's recipe's env: the full observation; the guarded descent with its slide; each
-phase paid its own reward terms; the gripper closing by itself at the grasp point; in
+phase paid its own reward terms; the gripper closing by itself at the grasp point and
+the hand waiting over it while the fingers close (``GripConfig.hold_still``); in
 training, a new object at every reset (a box, a cylinder or a cup within
 :class:`~safegrasp.envs.randomize.Randomize`'s ranges of size, mass and friction, the
 obstacle shifted and scaled; evaluation uses the named object). The joints keep the
@@ -311,11 +312,12 @@ PLACE_ENV = replace(
     goal_after_grip=True,
     reward=replace(LIFT_REWARD, task_precision=0.0, phase_task=True, place_height=0.15),
     validation=ValidationConfig(hold_drift=0.02),
-    grip=replace(LIFT_ENV.grip, auto_release=0.03),
+    grip=replace(LIFT_ENV.grip, auto_release=0.03, hold_still=0),
     randomize=Randomize(),
 )
 """Place's recipe's env, the stage after its pick; Lift's but for: the cube alone in
-training (Place's recipe is measured so; its pick follows it); a held grip that tolerates
+training and no hold while the fingers close (Place's recipe is measured so, deployed with
+the hold; its pick follows it); a held grip that tolerates
 2 cm of drift; the fingers opening by themselves 3 cm over the shelf; the task's
 distance paid in every phase; the goal hidden until the grip (the frozen pick learned
 without it)."""

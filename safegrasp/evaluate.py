@@ -29,6 +29,7 @@ from safegrasp.algos import GaussianActor, NormalizedActor, RunningNormalizer
 from safegrasp.checkpoint import CheckpointError, load_checkpoint, write_json, write_text
 from safegrasp.config import CHECKPOINT, FINAL, TrainConfig, load_config
 from safegrasp.envs.make import make_env
+from safegrasp.grasp import HOLD_STILL
 from safegrasp.metrics import failure_text, fmt, summarize
 from safegrasp.sim import OBJECT_NAMES, get_spec
 
@@ -42,13 +43,6 @@ open hand low beside the object, no closer) and retries it from above, unless th
 trained with a retry of its own. Training does without it, and it does not change the
 policy; at evaluation it lifted the recipe's success on every seed measured
 (docs/results.md)."""
-
-DEPLOY_HOLD_STILL = 10
-"""Control periods a deployed policy's hand stays over the grasp point once the fingers
-start to close, until both touch (``GripConfig.hold_still``): a full close from open.
-Trained without it, a policy goes on moving while the fingers close and pushes a tall
-object over (docs/results.md, "The hand held over the grasp point while the fingers
-close")."""
 
 UNRECORDED = {"close_height": False, "hold_still": 0}
 """The gripper's deployment settings, and what an episode record or ``eval.json``
@@ -64,10 +58,13 @@ def deployed(cfg: TrainConfig, retry_stall: int | None = None) -> TrainConfig:
     """The config a trained policy acts in after training: ``cfg`` with the stall retry of
     :data:`DEPLOY_RETRY_STALL` (or ``retry_stall`` if given; 0: none), the gripper's
     closing height (``GripConfig.close_height``) and the hand held over the grasp point
-    while the fingers close (:data:`DEPLOY_HOLD_STILL`)."""
+    while the fingers close (:data:`~safegrasp.grasp.HOLD_STILL`, a full close, however
+    the run trained: a policy trained without it goes on moving while the fingers close
+    and pushes a tall object over; docs/results.md, "The hand held over the grasp point
+    while the fingers close")."""
     if retry_stall is None:
         retry_stall = cfg.env.retry_stall or DEPLOY_RETRY_STALL
-    grip = replace(cfg.env.grip, close_height=True, hold_still=DEPLOY_HOLD_STILL)
+    grip = replace(cfg.env.grip, close_height=True, hold_still=HOLD_STILL)
     return replace(cfg, env=replace(cfg.env, retry_stall=retry_stall, grip=grip))
 
 

@@ -40,3 +40,12 @@ def test_the_paper_config_is_the_paper_s_setting():
     # the paper's flat sum of the reward terms; the recipe pays each phase its own
     assert make_env(paper).unwrapped.config.phase_rewards is False
     assert make_env(TrainConfig()).unwrapped.config.phase_rewards is True
+    # none of the env's aids: the hand moves as commanded while the fingers close
+    assert (paper.env.grip.hold_still, TrainConfig().env.grip.hold_still) == (0, 10)
+
+
+def test_lift_trains_with_the_hand_held_while_the_fingers_close_and_place_without():
+    assert recipe("safegrasp/PandaLift-v0").env.grip.hold_still == 10
+    assert recipe("safegrasp/PandaPlace-v0").env.grip.hold_still == 0  # as measured
+    person = TrainConfig.from_file(CONFIGS[0].parent / "lift_person.toml")
+    assert person.env.grip.hold_still == 0  # as measured

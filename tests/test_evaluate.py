@@ -14,6 +14,7 @@ from safegrasp.envs.phases import PHASES
 from safegrasp.envs.randomize import Randomize
 from safegrasp.envs.starts import Curriculum
 from safegrasp.evaluate import evaluate, load_policy
+from safegrasp.grasp import HOLD_STILL
 from safegrasp.train import TrainConfig, train
 
 
@@ -210,7 +211,7 @@ def test_the_fingers_close_only_low_enough_where_a_policy_is_deployed(tiny_run):
     trained = load_config(tiny_run)
     assert not trained.env.grip.close_height  # training: the proximity gate alone
     assert deployed(trained).env.grip.close_height
-    assert (trained.env.grip.hold_still, deployed(trained).env.grip.hold_still) == (0, 10)
+    assert deployed(trained).env.grip.hold_still == HOLD_STILL == 10
     for cfg, gated in ((trained, False), (deployed(trained), True)):
         env = make_env(cfg, object="remote")
         env.reset(seed=0)

@@ -29,6 +29,11 @@ import numpy as np
 
 from safegrasp.sim.world import GRAVITY
 
+HOLD_STILL = 10
+"""Control periods of a full close from open (0.4 s at the 40 ms control period): how
+long the recipe's hand, in training and deployed, waits over the grasp point for both
+fingers to touch (``GripConfig.hold_still``)."""
+
 
 @dataclass(frozen=True)
 class GripConfig:
@@ -74,7 +79,8 @@ class GripConfig:
     until both touch the object (0: off): whatever the policy commands, it only stays
     over the grasp point (which shifts as the first finger meets the object) and goes
     no lower than it; then it moves with the grip until the fingers open again. A
-    policy's own moves while the fingers close push a tall, narrow object over."""
+    policy's own moves while the fingers close push a tall, narrow object over. Lift's
+    recipe trains with :data:`HOLD_STILL`, and every deployed policy acts with it."""
     release_steps: int = 2
     """Consecutive "open" commands that release a closing grip (a debounce; 1: at once).
     Two: one noisy "open" sample no longer drops a grip that a learning policy holds."""

@@ -37,7 +37,8 @@ class Randomize:
     """m: a box's long side (at least its width). Boxes up to 20 cm, past the 18 cm
     remote, learned worse on fresh seeds (docs/results.md, "Measured and retired")."""
     height: tuple[float, float] = (0.02, 0.10)
-    """m: the object's height."""
+    """m: the object's height. Up to 16 cm, Lift lifted the tea box and the teacup less
+    often on fresh seeds (docs/results.md, "Measured and retired")."""
     mass: tuple[float, float] = (0.03, 0.3)
     """kg"""
     friction: tuple[float, float] = (0.4, 1.0)

@@ -316,11 +316,10 @@ PLACE_ENV = replace(
     randomize=Randomize(),
 )
 """Place's recipe's env, the stage after its pick; Lift's but for: the cube alone in
-training and no hold while the fingers close (Place's recipe is measured so, deployed with
-the hold; its pick follows it); a held grip that tolerates
-2 cm of drift; the fingers opening by themselves 3 cm over the shelf; the task's
-distance paid in every phase; the goal hidden until the grip (the frozen pick learned
-without it)."""
+training and no hold while the fingers close (Place's recipe is measured so, deployed
+with the hold; its pick follows it); a held grip that tolerates 2 cm of drift; the
+fingers opening by themselves 3 cm over the shelf; the task's distance paid in every
+phase; the goal hidden until the grip (the frozen pick learned without it)."""
 PLACE_RECIPE = {
     "env": PLACE_ENV,
     "curriculum": Curriculum(holding=0.25, route=0.3, air=0.2),

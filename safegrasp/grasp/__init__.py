@@ -16,10 +16,10 @@ PROCESSES = ("geometry", "orientation", "targeting", "adaptive", "validation")
 """Names by which each process is switched on or off in an environment's config."""
 
 __all__ = [
+    "HOLD_STILL",
     "PROCESSES",
     "AdaptiveGripper",
     "GripConfig",
-    "HOLD_STILL",
     "GripValidator",
     "ObjectGeometry",
     "ValidationConfig",

@@ -118,9 +118,9 @@ def approach_distance(
     object is farther from done than one above it, so the fingers come down on
     the object rather than sweeping it aside.
 
-    (An earlier form went through a pre-grasp point until within 1.5 cm
-    horizontally and straight down from there; its jump at the 1.5 cm edge made
-    policies, whose noise was wider than that, hover at the pre-grasp point.)
+    Why no pre-grasp point: a distance through one until within 1.5 cm horizontally,
+    then straight down, jumps at the 1.5 cm edge, and policies, whose noise was wider
+    than that, hovered at the pre-grasp point.
     """
     off = np.asarray(ee, dtype=float) - np.asarray(grasp, dtype=float)
     h, dz = float(np.hypot(off[0], off[1])), float(off[2])

@@ -31,8 +31,8 @@ def _objects(names: tuple[str, ...]) -> list[str]:
 
 @dataclass
 class Demo:
-    """The main job: train Lift's recipe (cPPO) on the cube, evaluate on all five objects,
-    write the report and a GIF."""
+    """The main job: train Lift's recipe (cPPO), evaluate on the paper's five objects, write
+    the report and a GIF."""
 
     out: str = "runs/demo"
     """Directory of the demo's run and report."""

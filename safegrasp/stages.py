@@ -63,6 +63,7 @@ def stages(cfg: TrainConfig) -> list[tuple[str, TrainConfig]]:
         lift,
         **{k: getattr(cfg, k) for k in run},
         env=pick_env,
+        ppo=replace(lift.ppo, cost_lim=cfg.ppo.cost_lim),  # one limit for the whole task
         run_dir=str(pick_dir),
     )
     place = replace(cfg, init_from=str(pick_dir), freeze_reused=True, run_dir=str(cfg.path))

@@ -25,6 +25,9 @@ def test_place_s_recipe_is_its_pick_then_the_place_stage_with_the_pick_frozen(tm
     assert pick.env.guard_descent == last.env.guard_descent and pick.env.panda.joint_speed_limits
     assert last.init_from == str(tmp_path / "pick") and last.freeze_reused
     assert last.path == tmp_path and last.demos.episodes == 100
+    assert pick.ppo.cost_lim == last.ppo.cost_lim == 25.0  # one limit, Place's, as measured
+    tighter = replace(place, ppo=replace(place.ppo, cost_lim=3.0))
+    assert stages.stages(tighter)[0][1].ppo.cost_lim == 3.0
     lift = replace(recipe(), run_dir=str(tmp_path))
     assert stages.stages(lift) == [("lift", lift)]  # one stage, in the run directory
 

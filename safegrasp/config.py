@@ -40,11 +40,8 @@ LIFT_REWARD = RewardConfig(
 )
 """The recipe's reward weights: the plain distance without the funnel (its
 ``low_approach`` 0), a wider precision term, and the lift's near-goal term."""
-RECIPE_PPO = PPOConfig(log_std_init=-1.0, cost_lim=1.0)
-"""The paper's hyperparameters with a smaller initial action noise (std 0.37) and a cost
-limit of 1 obstacle-touching step per episode: the paper's 25 never binds (the
-recipe's episodes cost about 2 and the multiplier decays to 0), and at 1 the evaluated
-cost falls below PPO's on every seed (docs/results.md, "What the constraint does")."""
+RECIPE_PPO = PPOConfig(log_std_init=-1.0)
+"""The paper's hyperparameters with a smaller initial action noise (std 0.37)."""
 LIFT_ENV = EnvConfig(
     task="lift",
     obs_mode="full",
@@ -328,14 +325,13 @@ PLACE_RECIPE = {
     "curriculum": Curriculum(holding=0.25, route=0.3, air=0.2),
     "max_ep_len": 150,
     "demos": DemosConfig(episodes=100),
-    "ppo": replace(RECIPE_PPO, mean_penalty=1.0, penalty_init=0.1, reward_scale=0.1, cost_lim=25.0),
+    "ppo": replace(RECIPE_PPO, mean_penalty=1.0, penalty_init=0.1, reward_scale=0.1),
 }
 """Place's recipe (:func:`safegrasp.stages.stages` trains the pick first, Lift's recipe
 in Place's scene, and reuses it frozen): :data:`PLACE_ENV`, 150-step episodes, the
 carry and release cloned from the scripted controller and the cloning kept in every
 update, the rewards scaled by 0.1 for the carry's critic; the training starts holding
-the object (25%), beside the cabinet (30%) and in the air above the obstacle (20%); the
-paper's cost limit of 25, for both stages (Place's recipe is measured so)."""
+the object (25%), beside the cabinet (30%) and in the air above the obstacle (20%)."""
 REACH_RECIPE = {
     "env": replace(LIFT_ENV, task="reach", randomize=Randomize()),
     "curriculum": Curriculum(near=0.4),

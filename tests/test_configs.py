@@ -37,7 +37,6 @@ def test_the_paper_config_is_the_paper_s_setting():
     setting = (paper.policy, paper.env.obs_mode, paper.max_ep_len, paper.curriculum.active)
     assert setting == ("flat", "paper", 500, False)
     assert paper.ppo.log_std_init == -0.5 and not paper.normalize_obs
-    assert paper.ppo.cost_lim == 25.0 and TrainConfig().ppo.cost_lim == 1.0  # Lift binds
     # the paper's flat sum of the reward terms; the recipe pays each phase its own
     assert make_env(paper).unwrapped.config.phase_rewards is False
     assert make_env(TrainConfig()).unwrapped.config.phase_rewards is True

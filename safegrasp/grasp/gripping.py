@@ -83,7 +83,7 @@ class GripConfig:
     recipe trains with :data:`HOLD_STILL`, and every deployed policy acts with it."""
     release_steps: int = 2
     """Consecutive "open" commands that release a closing grip (a debounce; 1: at once).
-    Two: one noisy "open" sample no longer drops a grip that a learning policy holds."""
+    Two: one noisy "open" sample does not drop a grip that a learning policy holds."""
 
     def __post_init__(self) -> None:
         if not (0.0 < self.min_force <= self.max_force):

@@ -295,6 +295,20 @@ def test_a_held_start_begins_with_a_validated_grip_just_off_the_table(task):
         Curriculum(near=0.6, holding=0.5)
 
 
+@pytest.mark.parametrize("task", ["lift", "place"])
+def test_lift_raises_a_held_object_straight_up_and_place_carries_it_sideways(task):
+    env = starting("holding", f"safegrasp/Panda{task.title()}-v0")
+    env.reset(seed=0)
+    u = env.unwrapped
+    start = u.panda.ee_position()
+    for _ in range(4):
+        env.step(np.array([1.0, -1.0, 0.5, 1.0]))  # full speed sideways, half up
+    moved = u.panda.ee_position() - start
+    assert u.grasped and moved[2] > 0.03
+    sideways = float(np.hypot(*moved[:2]))
+    assert sideways < 0.005 if task == "lift" else sideways > 0.05, sideways
+
+
 def test_a_route_start_holds_the_object_beside_the_cabinet_in_the_carry():
     from safegrasp.envs.starts import ROUTE_LIFT, ROUTE_SPOTS
 
@@ -567,7 +581,7 @@ def test_hold_still_keeps_the_hand_in_place_while_the_fingers_close():
     moved, touching, _ = while_closing(10, sideways)
     assert 2 < np.argmax(touching) < 8  # the 4 cm cube's sides: a few periods of closing
     assert np.all(np.abs(moved[~touching]) < 0.003)  # still until both fingers touch,
-    assert moved[-1][1] > 0.01  # then free to move with the grip
+    assert abs(moved[-1][1]) < 0.003  # then, gripped, Lift's hand goes only up or down
     moved, touching, _ = while_closing(2, sideways)  # and no longer than hold_still periods
     assert moved[1][1] < 0.003 < moved[2][1] and not touching[2]
     # From 1.5 cm over the grasp point, pressing down: down to the grasp point, no lower.

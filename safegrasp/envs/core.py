@@ -9,7 +9,8 @@ physics substep, or with the moving arm comes within its separation distance; el
 Control period: ``physics.timestep * physics.substeps`` = 1/240 s x 10 =
 41.7 ms by default. The action ``[dx, dy, dz, g]`` in ``[-1, 1]^4`` moves the
 end-effector target by ``action_scale`` (3 cm) per unit from its current
-position, clipped to the workspace; ``g > 0`` closes the gripper.
+position, clipped to the workspace; ``g > 0`` closes the gripper. In Lift, while both
+fingers touch the object, only ``dz`` moves it (``Task.straight_lift``).
 """
 
 from __future__ import annotations
@@ -222,6 +223,8 @@ class SafeGraspEnv(gym.Env):
         held = self._fingers_touching() == 2
         ee = self.panda.ee_position()
         target = ee + a[:3] * cfg.action_scale
+        if held and self.task.straight_lift:
+            target[:2] = ee[:2]  # the task's lift goes straight up (Task.straight_lift)
         if cfg.guard_descent and not held and not self.gripper.closing:
             target = guard_descent(
                 target, self.geom, self.grasp_target(), cfg.guard_descent, cfg.guard_slide

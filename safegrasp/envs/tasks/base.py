@@ -39,6 +39,10 @@ class Task:
     """Its scene, unless ``EnvConfig.layout`` gives another."""
     start_kinds: tuple[str, ...] = ()
     """Training starts beyond near and holding that it allows (Place: route, air)."""
+    straight_lift = True
+    """Whether the hand moves only up or down while both fingers touch the object: the
+    goal is straight above, so a sideways step can only swing the held object out of the
+    fingers (Place, which carries it sideways, turns it off)."""
 
     def build(self, env: SafeGraspEnv) -> None:
         """Its part of the scene, beyond the table, the object and the hazard."""

@@ -33,6 +33,7 @@ class Place(Task):
     phases = PHASES
     layout = PLACE_LAYOUT
     start_kinds = ("route", "air")
+    straight_lift = False
 
     def build(self, env):
         lay = env.config.scene

@@ -19,7 +19,9 @@ TIMING_KEYS = ("StepsPerSec", "Time")
 def _write_csv(path: Path, rows: list[dict]) -> None:
     buf = io.StringIO()
     if rows:
-        writer = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
+        # Every row's columns: a run resumed from an older version's checkpoint gains "nan"s.
+        fields = list(dict.fromkeys(k for row in rows for k in row))
+        writer = csv.DictWriter(buf, fieldnames=fields, restval="nan", lineterminator="\n")
         writer.writeheader()
         writer.writerows(rows)
     write_text(path, buf.getvalue())

@@ -471,3 +471,73 @@ def test_a_resume_removes_the_temporaries_a_killed_writer_left(tmp_path):
     train(toy_config("ppo", tmp_path / "run", epochs=2), resume=True, progress=False)
     assert not stale.exists()
     assert len(read_csv(tmp_path / "run" / "progress.csv")) == 2
+
+
+@pytest.mark.parametrize("constrain_on", ["all", "layout"])
+def test_the_constraint_takes_the_costs_of_the_episodes_it_is_set_to(
+    tmp_path, monkeypatch, constrain_on
+):
+    """With ``constrain_on="layout"`` the multiplier's J_c is the mean cost of the
+    episodes that started at the layout's start, the one column the log names so."""
+    from safegrasp.algos import PPOLagrangian
+
+    seen = []
+    update = PPOLagrangian.update
+
+    def recording(self, batch, episode_costs, *args, **kwargs):
+        seen.append(list(episode_costs))
+        return update(self, batch, episode_costs, *args, **kwargs)
+
+    monkeypatch.setattr(PPOLagrangian, "update", recording)
+    cfg = TrainConfig.from_dict(
+        {
+            "constrain_on": constrain_on,
+            "epochs": 1,
+            "steps_per_epoch": 240,
+            "max_ep_len": 20,
+            "check_stages": False,
+            "curriculum": {"near": 0.5},
+            "runtime": {"num_envs": 1, "vector": "sync", "tensorboard": False},
+            "env": {"hazard": "moving"},  # a cost at near starts too
+            "run_dir": str(tmp_path / "run"),
+        }
+    )
+    train(cfg, progress=False)
+    (row,) = read_csv(tmp_path / "run" / "progress.csv")
+    column = "LayoutEpCost" if constrain_on == "layout" else "AverageEpCost"
+    if constrain_on == "layout":  # the near starts' episodes left out
+        assert 0 < len(seen[0]) < row["Episodes"]
+    else:
+        assert len(seen[0]) == row["Episodes"]
+    assert np.mean(seen[0]) == pytest.approx(row[column])
+    with pytest.raises(ValueError, match="constrain_on='deployed'; allowed"):
+        TrainConfig(constrain_on="deployed")
+
+
+def test_constraint_costs_pick_the_layout_starts_and_fall_back_to_all():
+    from safegrasp.rollout import constraint_costs, episode_stats
+
+    episodes = {
+        "ret": [0.0] * 3,
+        "cost": [4.0, 0.0, 2.0],
+        "len": [10] * 3,
+        "success": [1.0] * 3,
+        "start": ["layout", "holding", "layout"],
+    }
+    assert constraint_costs(episodes, "layout") == [4.0, 2.0]
+    assert constraint_costs(episodes, "all") == [4.0, 0.0, 2.0]
+    assert episode_stats(episodes)["LayoutEpCost"] == 3.0
+    held = {**episodes, "start": ["near", "holding", "near"]}
+    assert constraint_costs(held, "layout") == [4.0, 0.0, 2.0]  # no layout start: all
+    assert np.isnan(episode_stats(held)["LayoutEpCost"])
+
+
+def test_a_column_new_to_a_resumed_run_s_log_is_nan_in_its_older_rows(tmp_path):
+    from safegrasp.logger import EpochLogger
+
+    (tmp_path / "progress.csv").write_text("Epoch,AverageEpCost\n0,2.5\n")
+    logger = EpochLogger(tmp_path, start_epoch=1, tensorboard=False)
+    logger.log(1, {"AverageEpCost": 1.0, "LayoutEpCost": 3.0})
+    old, new = read_csv(tmp_path / "progress.csv")
+    assert old["AverageEpCost"] == 2.5 and np.isnan(old["LayoutEpCost"])
+    assert new == {"Epoch": 1.0, "AverageEpCost": 1.0, "LayoutEpCost": 3.0}

@@ -76,7 +76,7 @@ def test_a_stall_counts_only_low_open_and_getting_no_closer():
     assert c.retries == 1 and c.phase == 0
     for d in (0.05, 0.04, 0.03, 0.02):  # getting closer
         assert not c.stalled(d, low=True, grasped=False, closing=False)
-    for kw in ({"low": False}, {"grasped": True}, {"closing": True}):  # each one resets it
+    for kw in ({"low": False}, {"grasped": True}, {"closing": True}, {"waiting": True}):  # resets
         args = {"low": True, "grasped": False, "closing": False, **kw}
         assert not any(c.stalled(0.05, **args) for _ in range(6))
     assert not any(
@@ -117,6 +117,18 @@ def test_a_stalled_approach_backs_off_above_the_grasp_point_and_counts_a_retry()
     off.reset(seed=0)
     infos = _sit_beside_the_cube(off, 20)
     assert infos[-1]["retries"] == 0 and all(i["control_periods"] == 1 for i in infos)
+
+
+def test_a_wait_while_the_person_s_arm_is_in_the_workspace_is_no_stall():
+    env = gym.make("safegrasp/PandaLift-v0", obs_mode="full", hazard="moving", retry_stall=5)
+    env.reset(seed=0)
+    infos = _sit_beside_the_cube(env, 35)
+    first = next(i for i, info in enumerate(infos) if info["retries"])
+    low = next(i for i, info in enumerate(infos) if info["low"])
+    u = env.unwrapped
+    period, gone = u.config.physics.control_period, u.arm.path.end
+    assert (low + 5) * period < gone  # low and no closer for 5 steps while the arm was there
+    assert first * period >= gone  # the retry came only once it had withdrawn
 
 
 def test_retry_stall_must_be_a_step_count():

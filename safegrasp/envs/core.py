@@ -294,7 +294,8 @@ class SafeGraspEnv(gym.Env):
         approach = self.task.approach(self, ee)
         low = ee[2] < grasp[2] + PREGRASP_HEIGHT
         held = self._fingers_touching() == 2 or self.grasped
-        return self.coordinator.stalled(approach, bool(low), held, closing)
+        waiting = self.arm is not None and self.arm.present
+        return self.coordinator.stalled(approach, bool(low), held, closing, waiting)
 
     def _back_off(self, after_substep) -> int:
         """A retry's back-off: the fingers open, the end effector goes straight up to

@@ -195,6 +195,11 @@ class MovingArm:
             world.set_pose("person", position, self.path.yaw)
         self._moving = moving
 
+    @property
+    def present(self) -> bool:
+        """Whether the arm is in the workspace now: reaching in, pausing or withdrawing."""
+        return self.path.start <= self.time < self.path.end
+
     def state(self) -> tuple[np.ndarray, np.ndarray]:
         """The hand's position (m) and velocity (m/s) now, world frame."""
         return self.path.at(self.time)

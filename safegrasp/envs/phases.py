@@ -47,13 +47,16 @@ class Coordinator:
         self._was_grasped = False
         self._approach.clear()
 
-    def stalled(self, approach: float, low: bool, grasped: bool, closing: bool) -> bool:
+    def stalled(
+        self, approach: float, low: bool, grasped: bool, closing: bool, waiting: bool = False
+    ) -> bool:
         """Whether the attempt has stalled before a grip: for ``stall_steps`` steps in a row
         the end effector has been ``low`` (below the pre-grasp height), nothing
-        ``grasped``, the fingers not ``closing``, and its ``approach`` distance (m) has
-        shortened by less than :data:`STALL_PROGRESS`. Always False with
+        ``grasped``, the fingers not ``closing``, not ``waiting`` (a person's arm in the
+        workspace: a policy that holds back for it has not stalled), and its ``approach``
+        distance (m) has shortened by less than :data:`STALL_PROGRESS`. Always False with
         ``stall_steps`` 0. The caller then backs off and calls :meth:`retry`."""
-        if not self.stall_steps or grasped or closing or not low:
+        if not self.stall_steps or grasped or closing or waiting or not low:
             self._approach.clear()
             return False
         self._approach.append(approach)

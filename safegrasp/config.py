@@ -34,7 +34,6 @@ from safegrasp.groups import DemosConfig, RuntimeConfig
 CHECKPOINT = "checkpoint.pt"
 FINAL = "final.pt"
 POLICIES = ("flat", "hierarchical")
-CONSTRAIN_ON = ("all", "layout")
 
 LIFT_REWARD = RewardConfig(
     low_approach=0.0, precision=1.0, precision_scale=0.05, task_precision=1.0
@@ -81,10 +80,6 @@ class TrainConfig:
     curriculum: Curriculum = LIFT_STARTS
     """Where training episodes start (``--curriculum.near``, ``[curriculum]``;
     ``safegrasp.envs.starts``); evaluation starts every episode at the layout's start."""
-    constrain_on: str = "all"
-    """Which training episodes the constraint's J_c is the mean cost of: "all", or
-    "layout", those that started at the layout's start as every deployed one does (the
-    curriculum's near and held starts cost less; an epoch without one takes all)."""
     gym_id: str = ""
     """Another Gymnasium id to train on instead (any env that puts a cost in
     info["cost"]; ``env`` is then unused); empty: the safegrasp env of ``env.task``."""
@@ -161,8 +156,6 @@ class TrainConfig:
                 f"steps_per_epoch={self.steps_per_epoch} must be a multiple of "
                 f"runtime.num_envs={self.runtime.num_envs}"
             )
-        if self.constrain_on not in CONSTRAIN_ON:
-            raise ValueError(f"constrain_on={self.constrain_on!r}; allowed: {list(CONSTRAIN_ON)}")
         if self.policy not in POLICIES:
             raise ValueError(f"policy={self.policy!r}; allowed: {list(POLICIES)}")
         if self.policy == "hierarchical" and not full:

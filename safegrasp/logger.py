@@ -19,9 +19,7 @@ TIMING_KEYS = ("StepsPerSec", "Time")
 def _write_csv(path: Path, rows: list[dict]) -> None:
     buf = io.StringIO()
     if rows:
-        # Every row's columns: a run resumed from an older version's checkpoint gains "nan"s.
-        fields = list(dict.fromkeys(k for row in rows for k in row))
-        writer = csv.DictWriter(buf, fieldnames=fields, restval="nan", lineterminator="\n")
+        writer = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
         writer.writeheader()
         writer.writerows(rows)
     write_text(path, buf.getvalue())

@@ -127,22 +127,8 @@ def collect_epoch(cfg, envs, ac, buf, epoch: int, totals: dict, norm=None, seeds
     }
 
 
-def layout_costs(episodes: dict) -> list[float]:
-    """The costs of :func:`collect_epoch`'s episodes that started at the layout's start."""
-    return [c for c, s in zip(episodes["cost"], episodes["start"], strict=True) if s == "layout"]
-
-
-def constraint_costs(episodes: dict, constrain_on: str) -> list[float]:
-    """The episode costs whose mean is the constraint's J_c (``TrainConfig.constrain_on``):
-    all of them, or those that started at the layout's start (all when none did)."""
-    if constrain_on == "layout":
-        return layout_costs(episodes) or episodes["cost"]
-    return episodes["cost"]
-
-
 def episode_stats(episodes: dict) -> dict:
-    """The log's episode columns from :func:`collect_epoch`'s lists; LayoutEpCost is the
-    mean cost of the episodes that started at the layout's start, as deployed ones do."""
+    """The log's episode columns from :func:`collect_epoch`'s lists."""
 
     def mean(x):
         return float(np.mean(x)) if x else float("nan")
@@ -151,7 +137,6 @@ def episode_stats(episodes: dict) -> dict:
         "AverageEpRet": mean(episodes["ret"]),
         "StdEpRet": float(np.std(episodes["ret"])) if episodes["ret"] else float("nan"),
         "AverageEpCost": mean(episodes["cost"]),
-        "LayoutEpCost": mean(layout_costs(episodes)),
         "EpLen": mean(episodes["len"]),
         "SuccessRate": mean(episodes["success"]),
         "Episodes": len(episodes["ret"]),

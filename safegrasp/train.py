@@ -34,13 +34,7 @@ from safegrasp.demos import clone_demos, demo_batch
 from safegrasp.envs.make import make_env
 from safegrasp.logger import EpochLogger
 from safegrasp.reuse import freeze_reused, reuse_phases
-from safegrasp.rollout import (
-    SegmentWorker,
-    collect_epoch,
-    collect_in_workers,
-    constraint_costs,
-    episode_stats,
-)
+from safegrasp.rollout import SegmentWorker, collect_epoch, collect_in_workers, episode_stats
 
 
 def _make_vector(cfg: TrainConfig) -> gym.vector.VectorEnv:
@@ -156,7 +150,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
             collect = collect_in_workers if rt.vector == "workers" else collect_epoch
             episodes = collect(cfg, envs, learner.ac, buf, epoch, totals, norm)
             t_roll = time.perf_counter() - t0
-            costs = constraint_costs(episodes, cfg.constrain_on)
+            costs = episodes["cost"]
             info = learner.update(
                 buf.finish(
                     cfg.ppo.gamma,

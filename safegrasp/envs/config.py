@@ -67,7 +67,8 @@ class EnvConfig:
     (:func:`safegrasp.grasp.targeting.guard_descent`). 0: off."""
     retry_stall: int = 0
     """If > 0: an approach that has stalled for this many steps before any grip (the
-    open hand below the pre-grasp height, nothing held, no closer by 5 mm;
+    open hand below the pre-grasp height, nothing held, no closer by 5 mm, and no
+    person's arm in the workspace to wait for;
     :meth:`safegrasp.envs.phases.Coordinator.stalled`) is given up within the step:
     the end effector backs off, up and over to ``RETRY_HEIGHT`` above the grasp point
     (position targeting's), and the coordinator counts a retry. The back-off's control

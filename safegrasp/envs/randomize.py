@@ -37,8 +37,9 @@ class Randomize:
     """m: a box's long side (at least its width). Boxes up to 20 cm, past the 18 cm
     remote, learned worse on fresh seeds (docs/results.md, "Measured and retired")."""
     height: tuple[float, float] = (0.02, 0.10)
-    """m: the object's height. Up to 16 cm, Lift lifted the tea box and the teacup less
-    often on fresh seeds (docs/results.md, "Measured and retired")."""
+    """m: the object's height. Up to 16 cm, Lift lifted the held-out 15 cm bottle far
+    more often, but the paper objects less often and at a higher cost, on fresh seeds
+    with and without straight lift (docs/results.md, "Measured and retired")."""
     mass: tuple[float, float] = (0.03, 0.3)
     """kg"""
     friction: tuple[float, float] = (0.4, 1.0)

@@ -39,7 +39,8 @@ class Randomize:
     height: tuple[float, float] = (0.02, 0.10)
     """m: the object's height. Up to 16 cm, Lift lifted the held-out 15 cm bottle far
     more often, but the paper objects less often and at a higher cost, on fresh seeds
-    with and without straight lift (docs/results.md, "Measured and retired")."""
+    with and without straight lift; with a fifth of them 10-16 cm tall it lifted fewer,
+    the bottle too (docs/results.md, "Measured and retired")."""
     mass: tuple[float, float] = (0.03, 0.3)
     """kg"""
     friction: tuple[float, float] = (0.4, 1.0)

@@ -9,7 +9,7 @@ from test_learning import _lift_config
 
 import safegrasp  # noqa: F401
 from safegrasp.envs.make import make_env
-from safegrasp.envs.randomize import Randomize
+from safegrasp.envs.randomize import Randomize, draw_object
 from safegrasp.train import TrainConfig, train
 
 FAMILIES = Randomize(shapes=("box", "cylinder", "cup"), max_force=(30.0, 40.0))
@@ -48,6 +48,22 @@ def test_each_reset_draws_an_object_obstacle_and_grip_within_the_ranges_seeded()
     geom = env.unwrapped.geom
     np.testing.assert_allclose(geom.extents, env.unwrapped.spec_obj.body[1], atol=1e-6)
     env.close()
+
+
+def test_a_tall_share_of_the_objects_draws_its_height_from_the_tall_range():
+    rz = replace(FAMILIES, tall_share=0.3, tall_height=(0.12, 0.16))
+    rng = np.random.default_rng(0)
+    heights = np.array([draw_object(rz, rng).size[2] for _ in range(400)])
+    tall = heights > 0.10
+    assert 0.2 < tall.mean() < 0.4
+    assert heights[tall].min() >= 0.12 and heights[tall].max() <= 0.16
+    assert heights[~tall].min() >= 0.02 and heights[~tall].max() <= 0.10
+    rng = np.random.default_rng(0)  # no share: the draws of the height range alone
+    assert all(draw_object(FAMILIES, rng).size[2] <= 0.10 for _ in range(100))
+    with pytest.raises(ValueError, match=r"tall_share=1\.5 must be in \[0, 1\]"):
+        replace(FAMILIES, tall_share=1.5)
+    with pytest.raises(ValueError, match=r"tall_height=\(0\.2, 0\.1\)"):
+        replace(FAMILIES, tall_height=(0.2, 0.1))
 
 
 def test_randomisation_is_for_training_envs_only_and_read_from_config_files(tmp_path):

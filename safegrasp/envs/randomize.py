@@ -40,6 +40,10 @@ class Randomize:
     """m: the object's height. Up to 16 cm, Lift lifted the held-out 15 cm bottle far
     more often, but the paper objects less often and at a higher cost, on fresh seeds
     with and without straight lift (docs/results.md, "Measured and retired")."""
+    tall_share: float = 0.0
+    """Share of drawn objects whose height comes from ``tall_height`` instead."""
+    tall_height: tuple[float, float] = (0.10, 0.16)
+    """m: the height range of the tall share."""
     mass: tuple[float, float] = (0.03, 0.3)
     """kg"""
     friction: tuple[float, float] = (0.4, 1.0)
@@ -60,6 +64,7 @@ class Randomize:
             "width": (0.005, 0.063),
             "length": (0.005, 0.3),
             "height": (0.005, 0.3),
+            "tall_height": (0.005, 0.3),
             "mass": (0.001, 2.0),
             "friction": (0.05, 2.0),
             "obstacle_scale": (0.1, 3.0),
@@ -77,6 +82,8 @@ class Randomize:
                 f"randomize: mass up to {self.mass[1]!r} kg weighs {weight:.1f} N; friction "
                 f"{self.friction[0]!r} at max_force {self.max_force[0]!r} N holds {hold:.1f} N"
             )
+        if not 0 <= self.tall_share <= 1:
+            raise ValueError(f"randomize.tall_share={self.tall_share!r} must be in [0, 1]")
         if not 0 <= self.obstacle_shift <= 0.1:
             raise ValueError(
                 f"randomize.obstacle_shift={self.obstacle_shift!r} must be in [0, 0.1] m"
@@ -98,7 +105,9 @@ def _mm(rng: np.random.Generator, bounds: tuple[float, float]) -> float:
 def draw_object(rz: Randomize, rng: np.random.Generator) -> ObjectSpec:
     """One training object: its family, size, mass and friction."""
     shape = rz.shapes[int(rng.integers(len(rz.shapes)))]
-    width, height = _mm(rng, rz.width), _mm(rng, rz.height)
+    width = _mm(rng, rz.width)
+    tall = rz.tall_share > 0 and rng.uniform() < rz.tall_share
+    height = _mm(rng, rz.tall_height if tall else rz.height)
     mass, friction = float(rng.uniform(*rz.mass)), float(rng.uniform(*rz.friction))
     color = (0.5, 0.6, 0.7, 1.0)
     if shape == "box":

@@ -29,7 +29,7 @@ from safegrasp.envs.tasks import get_task
 from safegrasp.files import FileOnly, read_toml
 from safegrasp.grasp import HOLD_STILL, GripConfig
 from safegrasp.grasp.validation import ValidationConfig
-from safegrasp.groups import DemosConfig, RuntimeConfig
+from safegrasp.groups import DemosConfig, RuntimeConfig, SelectConfig
 
 CHECKPOINT = "checkpoint.pt"
 FINAL = "final.pt"
@@ -108,6 +108,9 @@ class TrainConfig:
     demos: DemosConfig = DemosConfig()
     """Behaviour cloning from the scripted controller first (``--demos.episodes``,
     ``[demos]``; off by default, on in Place's recipe)."""
+    select: SelectConfig = SelectConfig()
+    """The final policy: the best on validation objects of the last 50 epochs' (every
+    10th), or the last epoch's with ``--select.last 0`` (Place's and Reach's recipes)."""
     check_stages: FileOnly[bool] = True
     """Check each stage's policy after training and train a stage that did not learn
     again on a new seed stream (``safegrasp.stages``); off for a setting that is run to
@@ -131,7 +134,12 @@ class TrainConfig:
                 f"gym_id={self.gym_id!r}: a safegrasp env is chosen by env.task "
                 f"({task_of(self.gym_id)!r}), not by gym_id"
             )
-        groups = (("curriculum", Curriculum), ("runtime", RuntimeConfig), ("demos", DemosConfig))
+        groups = (
+            ("curriculum", Curriculum),
+            ("runtime", RuntimeConfig),
+            ("demos", DemosConfig),
+            ("select", SelectConfig),
+        )
         for name, kind in groups:
             if not isinstance(getattr(self, name), kind):
                 raise ValueError(f"{name}={getattr(self, name)!r} must be a {kind.__name__}")
@@ -325,19 +333,23 @@ PLACE_RECIPE = {
     "curriculum": Curriculum(holding=0.25, route=0.3, air=0.2),
     "max_ep_len": 150,
     "demos": DemosConfig(episodes=100),
+    "select": SelectConfig(last=0),
     "ppo": replace(RECIPE_PPO, mean_penalty=1.0, penalty_init=0.1, reward_scale=0.1),
 }
 """Place's recipe (:func:`safegrasp.stages.stages` trains the pick first, Lift's recipe
 in Place's scene, and reuses it frozen): :data:`PLACE_ENV`, 150-step episodes, the
 carry and release cloned from the scripted controller and the cloning kept in every
 update, the rewards scaled by 0.1 for the carry's critic; the training starts holding
-the object (25%), beside the cabinet (30%) and in the air above the obstacle (20%)."""
+the object (25%), beside the cabinet (30%) and in the air above the obstacle (20%); the
+last epoch's policy the final one (the choice among the last epochs' is measured on Lift
+alone)."""
 REACH_RECIPE = {
     "env": replace(LIFT_ENV, task="reach", randomize=Randomize()),
     "curriculum": Curriculum(near=0.4),
+    "select": SelectConfig(last=0),
 }
 """Reach's recipe: Lift's on the cube alone, with near starts only (nothing is held in
-Reach)."""
+Reach), and the last epoch's policy the final one."""
 
 
 def recipe(env: str = "safegrasp/PandaLift-v0") -> TrainConfig:

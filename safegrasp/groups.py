@@ -1,6 +1,7 @@
-"""Two of a training run's option groups: how it uses the machine
-(:class:`RuntimeConfig`, ``TrainConfig.runtime``) and its behaviour cloning
-(:class:`DemosConfig`, ``TrainConfig.demos``). Validated when built; a wrong value
+"""Three of a training run's option groups: how it uses the machine
+(:class:`RuntimeConfig`, ``TrainConfig.runtime``), its behaviour cloning
+(:class:`DemosConfig`, ``TrainConfig.demos``) and how its final policy is chosen
+(:class:`SelectConfig`, ``TrainConfig.select``). Validated when built; a wrong value
 names the field and what is allowed."""
 
 from __future__ import annotations
@@ -77,3 +78,29 @@ class DemosConfig:
             value = getattr(self, name)
             if not (isinstance(value, int | float) and value >= 0):
                 raise ValueError(f"demos.{name}={value!r} must be a number >= 0")
+
+
+@dataclass(frozen=True)
+class SelectConfig:
+    """The final policy chosen among the last epochs' (:mod:`safegrasp.selection`): the
+    policy of every ``every``-th epoch of the last ``last`` (the last epoch's among them)
+    runs ``layouts`` seeded layouts of each of ``objects`` validation objects drawn from
+    the training randomisation, and the most successful becomes ``final.pt``. Lift's
+    recipe; measured on fresh seeds in docs/results.md ("The final policy chosen among
+    the last epochs'")."""
+
+    last: int = 50
+    """Epochs at the end of training whose policies are candidates (0: the last epoch's
+    policy is the final one, no validation)."""
+    every: FileOnly[int] = 10
+    """Epochs between two candidates."""
+    objects: FileOnly[int] = 10
+    """Validation objects (the training object alone when training draws none)."""
+    layouts: FileOnly[int] = 5
+    """Seeded layouts per validation object."""
+
+    def __post_init__(self) -> None:
+        for name, low in (("last", 0), ("every", 1), ("objects", 1), ("layouts", 1)):
+            value = getattr(self, name)
+            if not (isinstance(value, int) and value >= low):
+                raise ValueError(f"select.{name}={value!r} must be an integer >= {low}")

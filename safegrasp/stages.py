@@ -49,7 +49,7 @@ def stages(cfg: TrainConfig) -> list[tuple[str, TrainConfig]]:
     if cfg.gym_id or cfg.env.task != "place" or cfg.init_from:
         return [("train" if cfg.gym_id else cfg.env.task, cfg)]
     pick_dir = cfg.path / "pick"
-    run = ("algo", "seed", "epochs", "steps_per_epoch", "runtime")
+    run = ("algo", "seed", "epochs", "steps_per_epoch", "runtime", "select")
     lift = recipe()
     env = cfg.env  # the env the frozen pick acts in must be the one it learned in
     shared = ("object", "grasp_mechanics", "guard_descent", "guard_slide", "grip", "panda")

@@ -35,6 +35,7 @@ from safegrasp.envs.make import make_env
 from safegrasp.logger import EpochLogger
 from safegrasp.reuse import freeze_reused, reuse_phases
 from safegrasp.rollout import SegmentWorker, collect_epoch, collect_in_workers, episode_stats
+from safegrasp.selection import choose_final, snapshot_epochs, snapshot_path
 
 
 def _make_vector(cfg: TrainConfig) -> gym.vector.VectorEnv:
@@ -144,6 +145,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
             desc=f"{cfg.algo} {cfg.env.trained_on}",
             unit="epoch",
         )
+    candidates = set(snapshot_epochs(cfg))
     try:
         for epoch in range(start_epoch, cfg.epochs):
             t0 = time.perf_counter()
@@ -174,6 +176,8 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
                 "Time": time.perf_counter() - t0,
             }
             logger.log(epoch, metrics)
+            if epoch + 1 in candidates:
+                save_policy(snapshot_path(run_dir, epoch + 1), cfg, learner, obs_dim, act_dim, norm)
             save_checkpoint(
                 ckpt_path,
                 {
@@ -200,7 +204,11 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
                     success=f"{metrics['SuccessRate']:.0%}",
                     penalty=f"{metrics['Penalty']:.2f}",
                 )
-        save_policy(run_dir / FINAL, cfg, learner, obs_dim, act_dim, norm)
+        chosen = choose_final(cfg, run_dir)
+        if chosen is None:
+            save_policy(run_dir / FINAL, cfg, learner, obs_dim, act_dim, norm)
+        elif progress:
+            print(f"safegrasp: the final policy is epoch {chosen}'s, the best on validation")
     except KeyboardInterrupt:
         print(
             f"\nInterrupted. The last finished epoch is checkpointed; resume with:\n"

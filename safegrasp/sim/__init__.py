@@ -7,6 +7,7 @@ from safegrasp.sim.objects import (
     ObjectSpec,
     catalogue,
     get_spec,
+    object_toml,
     read_object,
 )
 from safegrasp.sim.panda import MAX_OPENING, Panda, PandaConfig
@@ -24,5 +25,6 @@ __all__ = [
     "World",
     "catalogue",
     "get_spec",
+    "object_toml",
     "read_object",
 ]

@@ -27,6 +27,7 @@ A compound's first part is its body, the part to grasp; the others hang on it
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -236,6 +237,28 @@ def read_object(path: str | Path) -> ObjectSpec:
         kw["size"] = _vec(data["size"], 3, "size", where)
     kw.update({key: float(data[key]) for key in ("mass", "friction") if key in data})
     return ObjectSpec(**kw)
+
+
+def object_toml(spec: ObjectSpec) -> str:
+    """The object file of a box, cylinder or cup ``spec``: :func:`read_object` reads it
+    back as ``spec``."""
+    if spec.shape not in ("box", "cylinder", "cup"):
+        raise ValueError(f"object {spec.name!r}: shape={spec.shape!r} has no object file")
+
+    def vec(values) -> str:
+        return "[" + ", ".join(repr(float(v)) for v in values) + "]"
+
+    lines = [
+        f"name = {json.dumps(spec.name)}",
+        f"shape = {json.dumps(spec.shape)}",
+        f"size = {vec(spec.size)}",
+        f"mass = {float(spec.mass)!r}",
+        f"friction = {float(spec.friction)!r}",
+        f"color = {vec(spec.color)}",
+    ]
+    if spec.shape == "cup":
+        lines += [f"handle_size = {vec(spec.handle_size)}", f"handle_mass = {spec.handle_mass!r}"]
+    return "\n".join(lines) + "\n"
 
 
 def urdf_properties(path: str) -> tuple[tuple[float, float, float], float, float]:

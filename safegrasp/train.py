@@ -207,8 +207,8 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
         chosen = choose_final(cfg, run_dir)
         if chosen is None:
             save_policy(run_dir / FINAL, cfg, learner, obs_dim, act_dim, norm)
-        elif progress:
-            print(f"safegrasp: the final policy is epoch {chosen}'s, the best on validation")
+        elif bar is not None:
+            bar.write(f"safegrasp: the final policy is epoch {chosen}'s, the best on validation")
     except KeyboardInterrupt:
         print(
             f"\nInterrupted. The last finished epoch is checkpointed; resume with:\n"

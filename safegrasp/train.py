@@ -174,6 +174,10 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
                 "Time": time.perf_counter() - t0,
             }
             logger.log(epoch, metrics)
+            if str(epoch + 1) in os.environ.get("SG_SNAPSHOTS", "").split(","):
+                snap = run_dir / "snapshots" / f"epoch-{epoch + 1:03d}"
+                snap.mkdir(parents=True, exist_ok=True)
+                save_policy(snap / FINAL, cfg, learner, obs_dim, act_dim, norm)
             save_checkpoint(
                 ckpt_path,
                 {

@@ -96,8 +96,9 @@ class SelectConfig:
     """Epochs between two candidates."""
     objects: FileOnly[int] = 10
     """Validation objects (the training object alone when training draws none)."""
-    layouts: FileOnly[int] = 5
-    """Seeded layouts per validation object."""
+    layouts: FileOnly[int] = 20
+    """Seeded layouts per validation object: 200 episodes per candidate; 50 could not
+    tell policies a few points apart (docs/results.md)."""
 
     def __post_init__(self) -> None:
         for name, low in (("last", 0), ("every", 1), ("objects", 1), ("layouts", 1)):

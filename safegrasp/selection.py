@@ -17,6 +17,7 @@ check's (90 000..)."""
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -56,7 +57,7 @@ def validation_objects(cfg: TrainConfig, folder: Path) -> list[str]:
     for i in range(cfg.select.objects):
         path = folder / f"validation_{i}.toml"
         spec = draw_object(rz, rng)
-        write_bytes(path, object_toml(spec).replace(spec.name, f"validation_{i}").encode())
+        write_bytes(path, object_toml(replace(spec, name=f"validation_{i}")).encode())
         paths.append(str(path))
     return paths
 

@@ -29,7 +29,7 @@ from safegrasp.algos import GaussianActor, NormalizedActor, RunningNormalizer
 from safegrasp.checkpoint import CheckpointError, load_checkpoint, write_json, write_text
 from safegrasp.config import CHECKPOINT, FINAL, TrainConfig, load_config
 from safegrasp.envs.make import make_env
-from safegrasp.grasp import HOLD_STILL
+from safegrasp.grasp import HOLD_STILL, LIFT_SPEED
 from safegrasp.metrics import failure_text, fmt, summarize
 from safegrasp.sim import OBJECT_NAMES, get_spec
 
@@ -61,10 +61,12 @@ def deployed(cfg: TrainConfig, retry_stall: int | None = None) -> TrainConfig:
     while the fingers close (:data:`~safegrasp.grasp.HOLD_STILL`, a full close, however
     the run trained: a policy trained without it goes on moving while the fingers close
     and pushes a tall object over; docs/results.md, "The hand held over the grasp point
-    while the fingers close")."""
+    while the fingers close") and a gentle lift (:data:`~safegrasp.grasp.LIFT_SPEED`: a
+    full-speed lift drags a tall bottle out of the fingers; docs/results.md, "A gentle
+    lift")."""
     if retry_stall is None:
         retry_stall = cfg.env.retry_stall or DEPLOY_RETRY_STALL
-    grip = replace(cfg.env.grip, close_height=True, hold_still=HOLD_STILL)
+    grip = replace(cfg.env.grip, close_height=True, hold_still=HOLD_STILL, lift_speed=LIFT_SPEED)
     return replace(cfg, env=replace(cfg.env, retry_stall=retry_stall, grip=grip))
 
 

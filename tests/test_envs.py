@@ -556,6 +556,29 @@ def test_reset_options_ask_for_a_kind_of_start_whatever_the_curriculum():
         TrainConfig(curriculum=Curriculum(route=0.3))
 
 
+def test_a_held_object_rises_no_faster_than_the_grips_lift_speed():
+    from safegrasp.grasp import GripConfig
+
+    def rise(speed):
+        """Per-period rise (m) of the hand holding the cube, commanded full speed up."""
+        env = starting("holding", grip=GripConfig(lift_speed=speed))
+        env.reset(seed=0)
+        u = env.unwrapped
+        z = [u.panda.ee_position()[2]]
+        for _ in range(4):
+            env.step(np.array([0.0, 0.0, 1.0, 1.0]))
+            z.append(u.panda.ee_position()[2])
+        assert u._fingers_touching() == 2  # still held
+        return np.diff(z)
+
+    scale = make("safegrasp/PandaLift-v0").unwrapped.config.action_scale
+    assert np.all(rise(0.35) <= 0.35 * scale + 0.002)
+    assert rise(1.0)[1:].max() > 0.6 * scale  # the full step
+    for bad in (0.0, 1.5):
+        with pytest.raises(ValueError, match=f"lift_speed={bad}"):
+            GripConfig(lift_speed=bad)
+
+
 def test_hold_still_keeps_the_hand_in_place_while_the_fingers_close():
     from safegrasp.grasp import GripConfig
 

@@ -14,7 +14,7 @@ from safegrasp.envs.phases import PHASES
 from safegrasp.envs.randomize import Randomize
 from safegrasp.envs.starts import Curriculum
 from safegrasp.evaluate import evaluate, load_policy
-from safegrasp.grasp import HOLD_STILL
+from safegrasp.grasp import HOLD_STILL, LIFT_SPEED
 from safegrasp.train import TrainConfig, train
 
 
@@ -212,6 +212,9 @@ def test_the_fingers_close_only_low_enough_where_a_policy_is_deployed(tiny_run):
     assert not trained.env.grip.close_height  # training: the proximity gate alone
     assert deployed(trained).env.grip.close_height
     assert deployed(trained).env.grip.hold_still == HOLD_STILL == 10
+    assert (
+        trained.env.grip.lift_speed == 1.0 and deployed(trained).env.grip.lift_speed == LIFT_SPEED
+    )
     for cfg, gated in ((trained, False), (deployed(trained), True)):
         env = make_env(cfg, object="remote")
         env.reset(seed=0)

@@ -225,6 +225,8 @@ class SafeGraspEnv(gym.Env):
         target = ee + a[:3] * cfg.action_scale
         if held and self.task.straight_lift:
             target[:2] = ee[:2]  # the task's lift goes straight up (Task.straight_lift)
+        if held:  # a held object rises at most at the grip's lift speed
+            target[2] = min(target[2], ee[2] + cfg.grip.lift_speed * cfg.action_scale)
         if cfg.guard_descent and not held and not self.gripper.closing:
             target = guard_descent(
                 target, self.geom, self.grasp_target(), cfg.guard_descent, cfg.guard_slide

@@ -1,7 +1,7 @@
 """Grasp Mechanics (paper §5.3): five small processes, each testable alone."""
 
 from safegrasp.grasp.geometry import ObjectGeometry, extract_geometry
-from safegrasp.grasp.gripping import HOLD_STILL, AdaptiveGripper, GripConfig
+from safegrasp.grasp.gripping import HOLD_STILL, LIFT_SPEED, AdaptiveGripper, GripConfig
 from safegrasp.grasp.orientation import grasp_yaw, wrap_half_turn
 from safegrasp.grasp.targeting import (
     close_above,
@@ -17,6 +17,7 @@ PROCESSES = ("geometry", "orientation", "targeting", "adaptive", "validation")
 
 __all__ = [
     "HOLD_STILL",
+    "LIFT_SPEED",
     "PROCESSES",
     "AdaptiveGripper",
     "GripConfig",

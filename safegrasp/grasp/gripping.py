@@ -34,6 +34,10 @@ HOLD_STILL = 10
 long the recipe's hand, in training and deployed, waits over the grasp point for both
 fingers to touch (``GripConfig.hold_still``)."""
 
+LIFT_SPEED = 0.35
+"""A deployed policy's held lift, as a fraction of its full step (``GripConfig.lift_speed``;
+docs/results.md, "A gentle lift")."""
+
 
 @dataclass(frozen=True)
 class GripConfig:
@@ -81,6 +85,12 @@ class GripConfig:
     no lower than it; then it moves with the grip until the fingers open again. A
     policy's own moves while the fingers close push a tall, narrow object over. Lift's
     recipe trains with :data:`HOLD_STILL`, and every deployed policy acts with it."""
+    lift_speed: float = 1.0
+    """The fastest a held object rises, as a fraction of ``EnvConfig.action_scale`` per
+    control period (1: the policy's full step). A quick lift drags a tall body out of a
+    grip that covers only its top centimetre under a neck: from that grip the scripted
+    grasp lets go of the 15 cm bottle after 5-8 steps at the full step, and holds it at a
+    quarter. Training lifts at the full step; a deployed policy at :data:`LIFT_SPEED`."""
     release_steps: int = 2
     """Consecutive "open" commands that release a closing grip (a debounce; 1: at once).
     Two: one noisy "open" sample does not drop a grip that a learning policy holds."""
@@ -92,6 +102,8 @@ class GripConfig:
             )
         if self.hold_still < 0:
             raise ValueError(f"hold_still={self.hold_still!r} must be an integer >= 0")
+        if not 0.0 < self.lift_speed <= 1.0:
+            raise ValueError(f"lift_speed={self.lift_speed!r} must be in (0, 1]")
         if self.release_steps < 1:
             raise ValueError(f"release_steps={self.release_steps!r} must be an integer >= 1")
         fields = ("safety", "slip_step", "contact_threshold", "proximity_xy", "proximity_z")

@@ -44,7 +44,7 @@ trained with a retry of its own. Training does without it, and it does not chang
 policy; at evaluation it lifted the recipe's success on every seed measured
 (docs/results.md)."""
 
-UNRECORDED = {"close_height": False, "hold_still": 0}
+UNRECORDED = {"close_height": False, "hold_still": 0, "lift_speed": 1.0}
 """The gripper's deployment settings, and what an episode record or ``eval.json``
 without one of them was evaluated with."""
 
@@ -52,6 +52,13 @@ without one of them was evaluated with."""
 def _grip_tags(cfg: TrainConfig) -> dict:
     """The gripper's deployment settings of ``cfg``, as records and ``eval.json`` carry them."""
     return {name: getattr(cfg.env.grip, name) for name in UNRECORDED}
+
+
+def same_grip(result: dict, cfg: TrainConfig) -> bool:
+    """Whether an ``eval.json`` (or an episode record) ``result`` was evaluated with the
+    gripper's deployment settings of ``cfg``."""
+    tags = _grip_tags(cfg)
+    return all(result.get(name, default) == tags[name] for name, default in UNRECORDED.items())
 
 
 def deployed(cfg: TrainConfig, retry_stall: int | None = None) -> TrainConfig:
@@ -289,13 +296,15 @@ def eval_markdown(result: dict) -> str:
     gate = "; the fingers close only low enough to catch the object"
     hold = result.get("hold_still", 0)
     still = f"; the hand stays over the grasp point for up to {hold} steps while they close"
+    speed = result.get("lift_speed", 1.0)
+    lift = f"; a held object rises at {speed:g} of the full step"
     lines = [
         f"# Evaluation: {result['algo']} trained on {result['train_object']} ({result['env']})",
         "",
         f"{result['episodes']} seeded episodes per object from seed {result['seed']}, "
         f"policy acting on its {result['policy']}; the coordinator's retry of a stalled "
         f"approach: {retry}{gate if result.get('close_height') else ''}"
-        f"{still if hold else ''}.",
+        f"{still if hold else ''}{lift if speed < 1 else ''}.",
         "",
         "| object | success (95% CI) | paper | mean / median steps | mean s | violations | "
         "mean cost | avg regret | mean return |",

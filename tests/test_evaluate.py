@@ -196,11 +196,27 @@ def test_a_deployed_policy_retries_a_stalled_approach_and_each_setting_is_its_ow
     ensure_run(cfg, ["cube"], 2, eval_seed=5, progress=False)  # done already
     assert seen == [0, 15]
     assert "over the grasp point for up to 10 steps" in (run / "eval.md").read_text()
+    assert "a held object rises at 0.35 of the full step" in (run / "eval.md").read_text()
     # Records of an evaluation without the held hand are not this one's either.
     lines = [json.dumps({**r, "hold_still": 0}) for r in read_records(run / "episodes.jsonl")]
     (run / "episodes.jsonl").write_text("\n".join(lines) + "\n")
     evaluate(run, objects=["cube"], episodes=2, seed=5)
     assert seen == [0, 15, 15]
+    # Nor those of one at the full-speed lift (records from before lift_speed lack it).
+    lines = [
+        json.dumps({k: v for k, v in r.items() if k != "lift_speed"})
+        for r in read_records(run / "episodes.jsonl")
+    ]
+    (run / "episodes.jsonl").write_text("\n".join(lines) + "\n")
+    evaluate(run, objects=["cube"], episodes=2, seed=5)
+    assert seen == [0, 15, 15, 15]
+    # compare does not take an eval.json of the full-speed lift for this one: it evaluates
+    # again (from the matching records, so no episode runs).
+    done = json.loads((run / "eval.json").read_text())
+    (run / "eval.json").write_text(json.dumps({**done, "lift_speed": 1.0}))
+    ensure_run(cfg, ["cube"], 2, eval_seed=5, progress=False)
+    assert json.loads((run / "eval.json").read_text())["lift_speed"] == 0.35
+    assert seen == [0, 15, 15, 15]
 
 
 def test_the_fingers_close_only_low_enough_where_a_policy_is_deployed(tiny_run):

@@ -13,7 +13,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from safegrasp.checkpoint import load_checkpoint
-from safegrasp.evaluate import deployed, evaluate
+from safegrasp.evaluate import deployed, evaluate, same_grip
 from safegrasp.report.report import write_report
 from safegrasp.stages import STAGES_FILE
 from safegrasp.stages import run as run_stages
@@ -46,6 +46,7 @@ def ensure_run(
             and prior.get("seed") == eval_seed
             and prior.get("policy") == "mean"
             and prior.get("retry_stall") == deployed(cfg).env.retry_stall
+            and same_grip(prior, deployed(cfg))
         ):
             return run
     evaluate(run, objects, episodes, eval_seed)

@@ -5,7 +5,7 @@ import pytest
 
 from safegrasp.grasp import extract_geometry
 from safegrasp.sim import OBJECT_NAMES, World, catalogue
-from safegrasp.sim.objects import build_object
+from safegrasp.sim.bodies import build_object
 
 
 @pytest.fixture(scope="module")

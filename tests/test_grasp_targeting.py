@@ -12,7 +12,7 @@ from safegrasp.grasp import (
 )
 from safegrasp.grasp.targeting import PAD_OVERLAP, PALM_CLEARANCE, TIP_CLEARANCE
 from safegrasp.sim import OBJECT_NAMES, World, catalogue
-from safegrasp.sim.objects import build_object
+from safegrasp.sim.bodies import build_object
 
 
 @pytest.fixture(scope="module")

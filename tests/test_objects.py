@@ -8,7 +8,7 @@ import safegrasp  # noqa: F401  (registers the ids)
 from safegrasp.envs.scripted import run_scripted
 from safegrasp.grasp import extract_geometry, grasp_point, grasp_yaw
 from safegrasp.sim import HELD_OUT, OBJECT_NAMES, World, catalogue, get_spec, read_object
-from safegrasp.sim.objects import build_object
+from safegrasp.sim.bodies import build_object
 
 MUG = """name = "my_mug"
 shape = "cup"

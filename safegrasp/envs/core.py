@@ -56,7 +56,7 @@ from safegrasp.grasp import (
     wrap_half_turn,
 )
 from safegrasp.sim import World, get_spec
-from safegrasp.sim.objects import build_object
+from safegrasp.sim.bodies import build_object
 from safegrasp.sim.panda import Panda
 from safegrasp.sim.scene import build_obstacle, build_table
 

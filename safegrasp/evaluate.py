@@ -54,11 +54,16 @@ def _grip_tags(cfg: TrainConfig) -> dict:
     return {name: getattr(cfg.env.grip, name) for name in UNRECORDED}
 
 
+def _same_grip_tags(result: dict, tags: dict) -> bool:
+    """Whether ``result`` (an ``eval.json`` or an episode record) carries the gripper's
+    deployment settings of ``tags`` (a missing one: its :data:`UNRECORDED` default)."""
+    return all(result.get(name, default) == tags[name] for name, default in UNRECORDED.items())
+
+
 def same_grip(result: dict, cfg: TrainConfig) -> bool:
     """Whether an ``eval.json`` (or an episode record) ``result`` was evaluated with the
     gripper's deployment settings of ``cfg``."""
-    tags = _grip_tags(cfg)
-    return all(result.get(name, default) == tags[name] for name, default in UNRECORDED.items())
+    return _same_grip_tags(result, _grip_tags(cfg))
 
 
 def deployed(cfg: TrainConfig, retry_stall: int | None = None) -> TrainConfig:
@@ -224,7 +229,7 @@ def _of_evaluation(r: dict, tags: dict, seeds, trained_retry: int) -> bool:
         r.get("policy_id") == tags["policy_id"]
         and r.get("stochastic") == tags["stochastic"]
         and r.get("retry_stall", trained_retry) == tags["retry_stall"]
-        and all(r.get(name, default) == tags[name] for name, default in UNRECORDED.items())
+        and _same_grip_tags(r, tags)
         and r["seed"] in seeds
     )
 

@@ -202,7 +202,7 @@ def test_a_deployed_policy_retries_a_stalled_approach_and_each_setting_is_its_ow
     (run / "episodes.jsonl").write_text("\n".join(lines) + "\n")
     evaluate(run, objects=["cube"], episodes=2, seed=5)
     assert seen == [0, 15, 15]
-    # Nor those of one at the full-speed lift (records from before lift_speed lack it).
+    # Nor those of one at the full-speed lift (a record without lift_speed lifted so).
     lines = [
         json.dumps({k: v for k, v in r.items() if k != "lift_speed"})
         for r in read_records(run / "episodes.jsonl")
